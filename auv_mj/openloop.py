@@ -1,0 +1,124 @@
+"""Open-loop simulation of one vehicle from a table of commands (``auv-mj simulate``).
+
+Input table columns :data:`INPUT_COLUMNS` (time in s, fin angles in rad, shaft speed in rpm); each
+row's command holds from its ``t`` until the next row's. The result has one row per input row time
+(the first being the initial state) with the columns ``t`` + :data:`STATE_COLUMNS`.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from auv_mj.errors import InputError
+from auv_mj.plant.mujoco_plant import DEFAULT_TIMESTEP, STATE_COLUMNS, MujocoPlant, trim_state
+from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
+
+INPUT_COLUMNS = ("t", "delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
+OUTPUT_COLUMNS = ("t",) + STATE_COLUMNS
+DESIGN_SPEED = 1.8288  # m/s (6 ft/s), the vehicle's design speed
+
+
+def read_inputs(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read and validate a command table: returns times (K,) and commands (K, 5).
+
+    Raises :class:`InputError` naming the problem: unreadable file, empty table, missing column,
+    a value that is not a finite number, times not strictly increasing.
+    """
+    path = Path(path)
+    try:
+        with path.open(newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+    rows = [r for r in rows if any(cell.strip() for cell in r)]
+    if not rows:
+        raise InputError(f"{path}: the file is empty")
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in INPUT_COLUMNS if c not in header]
+    if missing:
+        raise InputError(f"{path}: missing column(s) {', '.join(missing)}; expected {','.join(INPUT_COLUMNS)}")
+    if len(rows) < 2:
+        raise InputError(f"{path}: no data rows after the header")
+    cols = [header.index(c) for c in INPUT_COLUMNS]
+    data = np.empty((len(rows) - 1, len(INPUT_COLUMNS)))
+    for i, row in enumerate(rows[1:]):
+        line = i + 2
+        if len(row) < len(header):
+            raise InputError(f"{path}: line {line}: {len(row)} fields, the header has {len(header)}")
+        for j, c in enumerate(cols):
+            text = row[c].strip()
+            try:
+                value = float(text)
+            except ValueError:
+                raise InputError(f"{path}: line {line}: column {INPUT_COLUMNS[j]}: {text!r} is not a number") from None
+            if not math.isfinite(value):
+                raise InputError(f"{path}: line {line}: column {INPUT_COLUMNS[j]} is {text} (must be finite)")
+            data[i, j] = value
+    t = data[:, 0]
+    bad = np.flatnonzero(np.diff(t) <= 0.0)
+    if bad.size:
+        k = int(bad[0])
+        raise InputError(f"{path}: line {k + 3}: t = {t[k + 1]} does not increase (previous t = {t[k]})")
+    return t, data[:, 1:]
+
+
+def write_states(path: str | Path, t: np.ndarray, states: np.ndarray) -> None:
+    """Write ``t`` and state rows (K, 17) as CSV with :data:`OUTPUT_COLUMNS`."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(OUTPUT_COLUMNS)
+        for ti, row in zip(t, states):
+            writer.writerow([repr(float(ti))] + [repr(float(v)) for v in row])
+
+
+def simulate_open_loop(t: np.ndarray, commands: np.ndarray, *, u0: float = DESIGN_SPEED,
+                       z0: float = 20.0, max_step: float = DEFAULT_TIMESTEP,
+                       current_ned: Sequence[float] = (0.0, 0.0, 0.0),
+                       params: VehicleParams = NPS_AUV_II) -> tuple[np.ndarray, dict[str, int]]:
+    """Simulate from straight level flight at ``u0`` (m/s) and depth ``z0`` (m) at time ``t[0]``.
+
+    Start: x = y = 0, all angles and rates 0, actual fins 0, actual shaft speed the steady rpm for
+    ``u0``. Each interval ``[t_k, t_k+1)`` is integrated with the command of row ``k`` in equal
+    physics steps no longer than ``max_step`` (s). Returns the state rows (K, 17) at the row times
+    and MuJoCo's warning counts (empty for a healthy run; a diverging run is returned, not raised).
+    """
+    if not max_step > 0.0:
+        raise InputError(f"--dt must be positive, got {max_step}")
+    if not u0 > 0.0:
+        raise InputError(f"--u0 must be positive, got {u0}")
+    rpm0 = params.rpm_for_speed(u0)
+    if rpm0 > params.rpm_limit:
+        raise InputError(f"u0 = {u0} m/s needs {rpm0:.1f} rpm, above the propeller limit "
+                         f"{params.rpm_limit:g} rpm; raise it (--rpm-limit)")
+    plant = MujocoPlant(params, timestep=max_step, current_ned=current_ned)
+    nu, eta, acts = trim_state(params, u0, depth=z0)
+    plant.reset(nu, eta, acts)
+    out = np.empty((len(t), len(STATE_COLUMNS)))
+    out[0] = plant.state().as_array()[0]
+    for k in range(len(t) - 1):
+        span = t[k + 1] - t[k]
+        n_steps = max(1, math.ceil(span / max_step - 1e-9))
+        plant.model.opt.timestep = span / n_steps
+        plant.set_command(commands[k, :4], commands[k, 4])
+        plant.step(n_steps)
+        out[k + 1] = plant.state().as_array()[0]
+    warnings = plant.warning_counts()
+    plant.close()
+    return out, warnings
+
+
+def with_rpm_limit(params: VehicleParams, rpm_limit: float | None) -> VehicleParams:
+    """``params`` with another propeller limit (rpm), validated."""
+    if rpm_limit is None:
+        return params
+    if not rpm_limit > 0.0:
+        raise InputError(f"--rpm-limit must be positive, got {rpm_limit}")
+    return dataclasses.replace(params, rpm_limit=float(rpm_limit))

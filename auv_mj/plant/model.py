@@ -1,0 +1,164 @@
+"""Build MuJoCo models of one or many NPS AUV II vehicles from the MJCF asset.
+
+The asset ``assets/npsauv2/npsauv2.xml`` holds the nominal vehicle. :func:`vehicle_spec` loads it and
+writes a :class:`~auv_mj.vehicle.constants.VehicleParams` into it (mass, CG, inertia about the CG,
+fin limit and servo lag, propeller limit and lag), so perturbed vehicles are built from the same file.
+:func:`build_batch` attaches ``N`` such vehicles (independent free bodies, no contacts) to one world,
+so one ``mj_step`` advances a whole population; :class:`BatchLayout` says where each vehicle's state
+lives in ``qpos``/``qvel``/``act``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from auv_mj.vehicle.constants import VehicleParams
+from auv_mj.vehicle.frames import FLIP
+
+ASSET_DIR = Path(__file__).resolve().parents[2] / "assets" / "npsauv2"
+VEHICLE_XML = ASSET_DIR / "npsauv2.xml"
+SCENE_XML = ASSET_DIR / "scene.xml"
+
+#: Actuator names in the order the plant reads activations.
+ACTUATORS = ("rudder", "stern_planes", "bow_plane_port", "bow_plane_starboard", "propeller")
+FIN_ACTUATORS = ACTUATORS[:4]
+HULL_BODY = "hull"
+ROOT_JOINT = "root"
+
+
+def _flu_inertia_about_cg(params: VehicleParams) -> np.ndarray:
+    """Inertia tensor about the CG in the MuJoCo body frame FLU (kg m^2)."""
+    flip = np.outer(FLIP, FLIP)
+    return params.inertia_tensor_cg() * flip
+
+
+def vehicle_spec(params: VehicleParams, xml_path: Path = VEHICLE_XML) -> mujoco.MjSpec:
+    """The vehicle MJCF as a spec, with ``params`` written into its inertial and actuators."""
+    spec = mujoco.MjSpec.from_file(str(xml_path))
+    hull = spec.body(HULL_BODY)
+    inertia = _flu_inertia_about_cg(params)
+    hull.mass = params.mass
+    hull.ipos = FLIP * np.asarray(params.r_g, dtype=float)
+    hull.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                        inertia[0, 1], inertia[0, 2], inertia[1, 2]]
+    hull.explicitinertial = True
+    for name in FIN_ACTUATORS:
+        act = spec.actuator(name)
+        act.ctrlrange = [-params.fin_limit_rad, params.fin_limit_rad]
+        act.actrange = [-params.fin_limit_rad, params.fin_limit_rad]
+        act.dynprm[0] = params.fin_time_constant
+    prop = spec.actuator("propeller")
+    prop.ctrlrange = [-params.rpm_limit, params.rpm_limit]
+    prop.actrange = [-params.rpm_limit, params.rpm_limit]
+    prop.dynprm[0] = params.prop_time_constant
+    return spec
+
+
+@dataclasses.dataclass(frozen=True)
+class BatchLayout:
+    """Where each vehicle lives in a batch model (arrays of length N)."""
+
+    body: np.ndarray  # hull body id
+    qpos: np.ndarray  # address of the free joint in qpos (7 entries)
+    dof: np.ndarray  # address of the free joint in qvel (6 entries)
+    act: np.ndarray  # address of the first activation (5 consecutive entries, ACTUATORS order)
+    ctrl: np.ndarray  # index of the first control (5 consecutive entries)
+
+    @property
+    def n_vehicles(self) -> int:
+        return len(self.body)
+
+
+def vehicle_prefix(i: int) -> str:
+    """Name prefix of vehicle ``i`` in a batch model."""
+    return f"v{i}/"
+
+
+def build_batch(params: Sequence[VehicleParams], *, timestep: float = 0.05,
+                integrator: str = "RK4") -> tuple[mujoco.MjModel, BatchLayout]:
+    """Compile a model holding ``len(params)`` independent vehicles.
+
+    ``timestep`` is the physics step (s); ``integrator`` a MuJoCo integrator name (``"RK4"``,
+    ``"Euler"``, ...). Auto-reset on bad accelerations is disabled so that one diverging vehicle does
+    not reset the others: the plant detects and freezes it instead.
+    """
+    plist = list(params)
+    if not plist:
+        raise ValueError("a batch needs at least one vehicle")
+    if not timestep > 0.0:
+        raise ValueError(f"timestep must be positive, got {timestep}")
+    world = mujoco.MjSpec()
+    world.modelname = f"npsauv2_x{len(plist)}"
+    first = vehicle_spec(plist[0])
+    world.option.timestep = timestep
+    world.option.integrator = _integrator(integrator)
+    world.option.gravity = first.option.gravity
+    world.option.density = 0.0
+    world.option.viscosity = 0.0
+    world.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    world.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    world.compiler.fusestatic = True
+    world.compiler.degree = False
+    for i, p in enumerate(plist):
+        spec = first if i == 0 else vehicle_spec(p)
+        spec.option.timestep = timestep  # the world's options rule; avoid an attach conflict
+        spec.option.integrator = world.option.integrator
+        frame = world.worldbody.add_frame()
+        frame.attach_body(spec.body(HULL_BODY), vehicle_prefix(i), "")
+    model = world.compile()
+    return model, _layout(model, len(plist))
+
+
+def _integrator(name: str) -> int:
+    table = {"RK4": mujoco.mjtIntegrator.mjINT_RK4, "Euler": mujoco.mjtIntegrator.mjINT_EULER,
+             "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+             "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT}
+    try:
+        return table[name]
+    except KeyError:
+        raise ValueError(f"unknown integrator {name!r}; expected one of {sorted(table)}") from None
+
+
+def _layout(model: mujoco.MjModel, n: int) -> BatchLayout:
+    body, qpos, dof, act, ctrl = (np.empty(n, dtype=np.int64) for _ in range(5))
+    for i in range(n):
+        pre = vehicle_prefix(i)
+        body[i] = model.body(pre + HULL_BODY).id
+        joint = model.joint(pre + ROOT_JOINT)
+        qpos[i], dof[i] = joint.qposadr[0], joint.dofadr[0]
+        ids = [model.actuator(pre + a).id for a in ACTUATORS]
+        if ids != list(range(ids[0], ids[0] + len(ACTUATORS))):
+            raise RuntimeError("vehicle actuators are not consecutive")
+        adr = [int(model.actuator_actadr[j]) for j in ids]
+        if adr != list(range(adr[0], adr[0] + len(ACTUATORS))):
+            raise RuntimeError("vehicle activations are not consecutive")
+        act[i], ctrl[i] = adr[0], ids[0]
+    return BatchLayout(body=body, qpos=qpos, dof=dof, act=act, ctrl=ctrl)
+
+
+def rigid_mass_matrices(model: mujoco.MjModel, layout: BatchLayout) -> np.ndarray:
+    """Rigid-body 6x6 mass matrices about each hull's body origin, body frame FLU (N, 6, 6).
+
+    Taken from the compiled model (mass, CoM, principal inertia and its frame) so that the added-mass
+    solve uses exactly the inertia that MuJoCo integrates.
+    """
+    out = np.zeros((layout.n_vehicles, 6, 6))
+    for i, b in enumerate(layout.body):
+        mass = model.body_mass[b]
+        com = model.body_ipos[b]
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, model.body_iquat[b])
+        rot = rot.reshape(3, 3)
+        inertia_com = rot @ np.diag(model.body_inertia[b]) @ rot.T
+        inertia_origin = inertia_com + mass * (com @ com * np.eye(3) - np.outer(com, com))
+        skew = np.array([[0, -com[2], com[1]], [com[2], 0, -com[0]], [-com[1], com[0], 0]])
+        out[i, :3, :3] = mass * np.eye(3)
+        out[i, :3, 3:] = -mass * skew
+        out[i, 3:, :3] = mass * skew
+        out[i, 3:, 3:] = inertia_origin
+    return out

@@ -1,0 +1,308 @@
+"""The nonlinear 6-DOF NPS AUV II integrated by MuJoCo, for one vehicle or a population at once.
+
+:class:`MujocoPlant` owns a batch model (:func:`auv_mj.plant.model.build_batch`) and its data. Every
+integrator stage MuJoCo calls the control callback, which runs the numba kernel
+(:mod:`auv_mj.plant.kernel`) for all vehicles: hydrodynamic forces, buoyancy and the implicit added
+mass go into ``qfrc_applied``; MuJoCo integrates the rigid body (gravity at the CG included) and the
+actuator servo lags (the activations are the actual fin angles and shaft speed).
+
+The plant speaks the reference's language: NED positions and ZYX Euler angles ``eta = [x, y, z, phi,
+theta, psi]`` (m, rad), FRD body velocities ``nu = [u, v, w, p, q, r]`` (m/s, rad/s), commands
+``[delta_r, delta_s, delta_bp, delta_bs]`` (rad) and ``n`` (rpm). It advances in physics steps
+(:attr:`timestep`); a controller calls :meth:`step` with as many substeps as its sample time needs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import weakref
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from auv_mj.plant.kernel import apply_vehicle_forces
+from auv_mj.plant.model import BatchLayout, build_batch, rigid_mass_matrices
+from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
+from auv_mj.vehicle.frames import FLIP, FLIP6, euler_to_matrix, flip_rotation, matrix_to_euler
+from auv_mj.vehicle.hydrodynamics import parameter_rows
+
+DEFAULT_TIMESTEP = 0.05
+"""Default physics step (s)."""
+
+#: Column names of a full vehicle state row (the ``auv-mj simulate`` output, after ``t``).
+STATE_COLUMNS = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi",
+                 "delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
+
+
+@dataclasses.dataclass(frozen=True)
+class PlantState:
+    """State of N vehicles: ``nu`` (N, 6) FRD, ``eta`` (N, 6) NED + ZYX Euler, ``actuators`` (N, 5)
+    actual ``[delta_r, delta_s, delta_bp, delta_bs, n_rpm]``."""
+
+    nu: np.ndarray
+    eta: np.ndarray
+    actuators: np.ndarray
+
+    def as_array(self) -> np.ndarray:
+        """(N, 17) rows in :data:`STATE_COLUMNS` order."""
+        return np.concatenate([self.nu, self.eta, self.actuators], axis=1)
+
+
+# ---- the global MuJoCo control callback, dispatched per MjData -------------------------------------
+class _ForceHook:
+    """Binds one plant's arrays to the kernel; called by the dispatcher for that plant's MjData."""
+
+    __slots__ = ("args", "__weakref__")
+
+    def __init__(self, args: tuple):
+        self.args = args
+
+    def __call__(self) -> None:
+        apply_vehicle_forces(*self.args)
+
+
+_HOOKS: weakref.WeakValueDictionary[int, _ForceHook] = weakref.WeakValueDictionary()
+
+
+def _dispatch(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    hook = _HOOKS.get(id(data))
+    if hook is not None:
+        hook()
+
+
+class _callback_installed:
+    """Install the dispatcher as MuJoCo's control callback for the duration of a ``with`` block.
+
+    MuJoCo callbacks are process-global; keeping ours installed only while a plant steps means other
+    MuJoCo code in the process (model compilation included) never sees it.
+    """
+
+    __slots__ = ("previous",)
+
+    def __enter__(self) -> None:
+        self.previous = mujoco.get_mjcb_control()
+        mujoco.set_mjcb_control(_dispatch)
+
+    def __exit__(self, *exc: object) -> None:
+        mujoco.set_mjcb_control(self.previous)
+
+
+class MujocoPlant:
+    """A population of independent NPS AUV II vehicles in one MuJoCo model.
+
+    Parameters
+    ----------
+    params:
+        One :class:`VehicleParams` for every vehicle, or a sequence with one per vehicle (perturbed
+        populations). ``n_vehicles`` replicates a single ``params``.
+    timestep:
+        Physics step (s). Default 0.05 s with MuJoCo's RK4 (two steps per 0.1 s control sample): the
+        forces are re-evaluated at every RK4 stage; against a tight ODE reference the plant is
+        accurate to ~1e-4 deg and ~1e-5 m over 40 s at this step (tests/test_plant_reference.py).
+    current_ned:
+        Constant water velocity in NED (m/s): (3,) for all vehicles or (N, 3).
+    """
+
+    def __init__(self, params: VehicleParams | Sequence[VehicleParams] = NPS_AUV_II,
+                 n_vehicles: int | None = None, *, timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4",
+                 current_ned: Sequence[float] | np.ndarray | None = None):
+        if isinstance(params, VehicleParams):
+            plist = [params] * (1 if n_vehicles is None else int(n_vehicles))
+        else:
+            plist = list(params)
+            if n_vehicles is not None and n_vehicles != len(plist):
+                raise ValueError(f"n_vehicles={n_vehicles} but {len(plist)} parameter sets")
+        if not plist:
+            raise ValueError("n_vehicles must be at least 1")
+        self.params: tuple[VehicleParams, ...] = tuple(plist)
+        self.model, self.layout = build_batch(plist, timestep=timestep, integrator=integrator)
+        self.data = mujoco.MjData(self.model)
+        n = len(plist)
+        self._active = np.ones(n, dtype=np.bool_)
+        self._current = np.zeros((n, 3))
+        self.hydro_force = np.zeros((n, 6))  # last hydrodynamic force (FRD), for diagnostics
+        coef, const, stations = parameter_rows(plist)
+        if all(p == plist[0] for p in plist):
+            coef, const = coef[:1].copy(), const[:1].copy()
+        m_rb = rigid_mass_matrices(self.model, self.layout)
+        m_a = np.stack([p.added_mass_matrix() * np.outer(FLIP6, FLIP6) for p in plist])
+        self.mass_matrix_flu = m_rb + m_a
+        m_inv = np.linalg.inv(self.mass_matrix_flu)
+        buoyancy = np.array([p.buoyancy for p in plist])
+        r_b = np.stack([FLIP * np.asarray(p.r_b, dtype=float) for p in plist])
+        d = self.data
+        self._hook = _ForceHook((
+            d.qvel, d.xmat, d.act, d.qfrc_bias, d.qfrc_applied,
+            self.layout.body, self.layout.dof, self.layout.act,
+            coef, const, stations, m_rb, m_a, m_inv, buoyancy, r_b, self._current,
+            self._active, self.hydro_force,
+        ))
+        _HOOKS[id(self.data)] = self._hook
+        self._qpos_idx = self.layout.qpos[:, None] + np.arange(7)
+        self._dof_idx = self.layout.dof[:, None] + np.arange(6)
+        self._act_idx = self.layout.act[:, None] + np.arange(5)
+        self._ctrl_idx = self.layout.ctrl[:, None] + np.arange(5)
+        self.set_current(current_ned if current_ned is not None else np.zeros(3))
+        self.reset()
+
+    # ---- properties -------------------------------------------------------------------------------
+    @property
+    def n_vehicles(self) -> int:
+        return len(self.params)
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def active(self) -> np.ndarray:
+        """Vehicles still integrated (a frozen vehicle holds its last pose)."""
+        return self._active.copy()
+
+    # ---- setup ------------------------------------------------------------------------------------
+    def set_current(self, current_ned: Sequence[float] | np.ndarray) -> None:
+        """Set the constant water velocity (NED, m/s), (3,) or (N, 3)."""
+        c = np.broadcast_to(np.asarray(current_ned, dtype=float), (self.n_vehicles, 3))
+        if not np.all(np.isfinite(c)):
+            raise ValueError("current must be finite")
+        self._current[:] = c * FLIP
+
+    def reset(self, nu: np.ndarray | Sequence[float] | None = None,
+              eta: np.ndarray | Sequence[float] | None = None,
+              actuators: np.ndarray | Sequence[float] | None = None) -> None:
+        """Reset time, warnings and every vehicle's state; ``(6,)``/``(5,)`` rows broadcast to all.
+
+        Defaults: at rest at the origin, level, actuators at zero. The commands are set to the
+        actuator states so that nothing moves until :meth:`set_command`.
+        """
+        n = self.n_vehicles
+        nu = np.broadcast_to(np.asarray(np.zeros(6) if nu is None else nu, dtype=float), (n, 6))
+        eta = np.broadcast_to(np.asarray(np.zeros(6) if eta is None else eta, dtype=float), (n, 6))
+        acts = np.broadcast_to(
+            np.asarray(np.zeros(5) if actuators is None else actuators, dtype=float), (n, 5))
+        for name, arr in (("nu", nu), ("eta", eta), ("actuators", acts)):
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"initial {name} must be finite")
+        mujoco.mj_resetData(self.model, self.data)
+        self._active[:] = True
+        d = self.data
+        r_nwu = flip_rotation(euler_to_matrix(eta[:, 3], eta[:, 4], eta[:, 5]))
+        quat = np.empty((n, 4))
+        for i in range(n):
+            mujoco.mju_mat2Quat(quat[i], r_nwu[i].ravel())
+        d.qpos[self._qpos_idx[:, :3]] = eta[:, :3] * FLIP
+        d.qpos[self._qpos_idx[:, 3:]] = quat
+        lin_flu = nu[:, :3] * FLIP
+        d.qvel[self._dof_idx[:, :3]] = np.einsum("nij,nj->ni", r_nwu, lin_flu)
+        d.qvel[self._dof_idx[:, 3:]] = nu[:, 3:] * FLIP
+        d.act[self._act_idx] = acts
+        d.ctrl[self._ctrl_idx] = acts
+        with _callback_installed():
+            mujoco.mj_forward(self.model, self.data)
+
+    # ---- running ----------------------------------------------------------------------------------
+    def set_command(self, fins: np.ndarray | Sequence[float] | None = None,
+                    rpm: np.ndarray | Sequence[float] | float | None = None) -> None:
+        """Set fin commands (N, 4) or (4,) in rad and/or shaft speed commands (N,) or scalar in rpm.
+
+        Commands outside the actuator limits are clamped by MuJoCo (``ctrlrange``).
+        """
+        n = self.n_vehicles
+        if fins is not None:
+            self.data.ctrl[self._ctrl_idx[:, :4]] = np.broadcast_to(
+                np.asarray(fins, dtype=float), (n, 4))
+        if rpm is not None:
+            self.data.ctrl[self._ctrl_idx[:, 4]] = np.broadcast_to(
+                np.asarray(rpm, dtype=float), (n,))
+
+    def step(self, n_steps: int = 1) -> None:
+        """Advance ``n_steps`` physics steps."""
+        m, d = self.model, self.data
+        with _callback_installed():
+            for _ in range(n_steps):
+                mujoco.mj_step(m, d)
+
+    def freeze(self, vehicles: np.ndarray) -> None:
+        """Stop integrating the given vehicles (bool mask or indices): zero velocity, finite pose.
+
+        Used for vehicles whose run has diverged, so that they cannot disturb the rest of the batch.
+        """
+        mask = np.zeros(self.n_vehicles, dtype=bool)
+        mask[vehicles] = True
+        if not mask.any():
+            return
+        d = self.data
+        self._active[mask] = False
+        qpos = d.qpos[self._qpos_idx[mask]]
+        bad = ~np.all(np.isfinite(qpos), axis=1)
+        qpos[bad] = [0, 0, 0, 1, 0, 0, 0]
+        d.qpos[self._qpos_idx[mask]] = qpos
+        d.qvel[self._dof_idx[mask]] = 0.0
+        acts = d.act[self._act_idx[mask]]
+        acts[~np.isfinite(acts)] = 0.0
+        d.act[self._act_idx[mask]] = acts
+
+    def warning_counts(self) -> dict[str, int]:
+        """MuJoCo warnings raised since the last reset, by name (only those that occurred)."""
+        out = {}
+        for name, w in mujoco.mjtWarning.__members__.items():
+            if name == "mjNWARNING":
+                continue
+            count = int(self.data.warning[int(w)].number)
+            if count:
+                out[name] = count
+        return out
+
+    # ---- reading ----------------------------------------------------------------------------------
+    def rotations_ned(self) -> np.ndarray:
+        """R_NED_FRD of every vehicle (N, 3, 3)."""
+        r_nwu = self.data.xmat[self.layout.body].reshape(-1, 3, 3)
+        return flip_rotation(r_nwu)
+
+    def state(self) -> PlantState:
+        """Current state of every vehicle (copies)."""
+        d = self.data
+        r_nwu = d.xmat[self.layout.body].reshape(-1, 3, 3)
+        qvel = d.qvel[self._dof_idx]
+        lin_flu = np.einsum("nji,nj->ni", r_nwu, qvel[:, :3])
+        nu = np.concatenate([lin_flu, qvel[:, 3:]], axis=1) * FLIP6
+        pos = d.qpos[self._qpos_idx[:, :3]] * FLIP
+        euler = matrix_to_euler(flip_rotation(r_nwu))
+        eta = np.concatenate([pos, euler], axis=1)
+        return PlantState(nu=nu, eta=eta, actuators=d.act[self._act_idx].copy())
+
+    def accelerations(self) -> np.ndarray:
+        """Body-frame accelerations nu_dot (N, 6), FRD, at the current state and activations.
+
+        Runs ``mj_forward`` (so the forces are evaluated exactly as during a step).
+        """
+        with _callback_installed():
+            mujoco.mj_forward(self.model, self.data)
+        d = self.data
+        r_nwu = d.xmat[self.layout.body].reshape(-1, 3, 3)
+        qvel, qacc = d.qvel[self._dof_idx], d.qacc[self._dof_idx]
+        v_b = np.einsum("nji,nj->ni", r_nwu, qvel[:, :3])
+        lin = np.einsum("nji,nj->ni", r_nwu, qacc[:, :3]) - np.cross(qvel[:, 3:], v_b)
+        return np.concatenate([lin, qacc[:, 3:]], axis=1) * FLIP6
+
+    def close(self) -> None:
+        """Detach the force hook (the plant stops applying hydrodynamics)."""
+        _HOOKS.pop(id(self.data), None)
+
+
+def trim_state(params: VehicleParams, speed: float, depth: float = 0.0, heading: float = 0.0
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Straight level flight at ``speed`` (m/s) and ``depth`` (m): (nu, eta, actuators) rows.
+
+    The propeller runs at the steady rpm for the speed (``prop = 1``: thrust balances drag exactly),
+    the fins are at zero.
+    """
+    nu = np.array([speed, 0.0, 0.0, 0.0, 0.0, 0.0])
+    eta = np.array([0.0, 0.0, depth, 0.0, 0.0, heading])
+    acts = np.array([0.0, 0.0, 0.0, 0.0, params.rpm_for_speed(speed)])
+    return nu, eta, acts
