@@ -1,0 +1,52 @@
+"""Quality: every algorithm beats uniform random search at equal evaluations (median, 10 seeds)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from auv_mj.optim import METHODS, minimize
+from auv_mj.optim.quality import format_table, quality_medians, quality_table
+from auv_mj.optim.testfunctions import BOX, SHIFTED, default_shift
+
+DIM, EVALS, SEEDS = 5, 2000, 10
+
+
+def _median(method: str, make) -> float:
+    f = make(DIM)
+    return float(
+        np.median(
+            [minimize(f, f.bounds, method=method, rng=s, max_evals=EVALS).fun for s in range(SEEDS)]
+        )
+    )
+
+
+@pytest.fixture(scope="module")
+def random_medians() -> dict[str, float]:
+    return {make.__name__: _median("random", make) for make in SHIFTED}
+
+
+def test_shift_away_from_origin_and_centre() -> None:
+    o = default_shift(DIM)
+    centre = np.full(DIM, sum(BOX) / 2)
+    assert np.all((o > BOX[0]) & (o < BOX[1]))
+    assert np.linalg.norm(o) > 5 and np.linalg.norm(o - centre) > 5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("make", SHIFTED, ids=lambda m: m.__name__)
+@pytest.mark.parametrize("method", sorted(set(METHODS) - {"random"}))
+def test_beats_random_search(method: str, make, random_medians: dict[str, float]) -> None:
+    med = _median(method, make)
+    assert med < random_medians[make.__name__], (method, make.__name__, med)
+
+
+def test_quality_table_smoke() -> None:
+    table = quality_table(seeds=2, dim=3, evals=120)
+    lines = table.splitlines()
+    assert "| algorithm |" in table and "shifted_rastrigin" in table
+    assert sum(line.startswith("| bka") for line in lines) == 2
+    rows = (("bka", "bka", {}), ("random", "random", {}))
+    med = quality_medians(seeds=2, dim=3, evals=100, rows=rows, functions=SHIFTED[:1])
+    assert set(med) == {"bka", "random"}
+    assert "1/1" in format_table(med) or "0/1" in format_table(med)
