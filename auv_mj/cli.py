@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable, Sequence
 
@@ -80,11 +81,150 @@ def _run_linearize(args: argparse.Namespace) -> int:
     return 0
 
 
+# ---- evaluate --------------------------------------------------------------------------------------
+def _add_evaluate(p: argparse.ArgumentParser) -> None:
+    from auv_mj.scenarios import PRESETS
+
+    p.add_argument("--scenario", required=True, choices=sorted(PRESETS))
+    p.add_argument("--plant", choices=["linear", "mujoco"], default="linear")
+    p.add_argument("--q", help="diag(Q): 3 (heading), 4 (depth) or 7 (combined: steering, then "
+                   "diving) comma-separated values; default: the non-optimised baseline")
+    p.add_argument("--r", help="diag(R): 1 value per loop (combined: 2)")
+    p.add_argument("--np", dest="horizon", help="horizon Np: 1 value, or 1 per loop")
+    p.add_argument("--weights", default=None,
+                   help="W1|W2|W3|w1,w2,w3,w4 for every loop (default W1 heading, W3 depth)")
+    p.add_argument("--u0", type=float, default=None, help="surge speed, m/s (scenario's default)")
+    p.add_argument("--duration", type=float, default=None, help="episode length, s")
+    p.add_argument("--rpm-limit", type=float, default=None,
+                   help="propeller limit, rpm (default: the vehicle's 1500, raised with a notice "
+                        "when the speed needs more)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--out", default=None, help="trajectory CSV, one row per control step")
+    p.add_argument("--rrd", default=None, help="Rerun recording of the run")
+
+
+def _csv_numbers(text: str, what: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{what}: {text!r} is not a comma-separated list of numbers") from None
+
+
+def _controller_from_args(args: argparse.Namespace, scenario):
+    from auv_mj.closedloop.options import BASELINE_GAINS, Controller, make_gains
+    from auv_mj.scenarios import PLANES
+
+    planes = scenario.planes
+    nx = [len(PLANES[p].states) for p in planes]
+    q = _csv_numbers(args.q, "--q") if args.q else None
+    r = _csv_numbers(args.r, "--r") if args.r else None
+    h = _csv_numbers(args.horizon, "--np") if args.horizon else None
+    if q is not None and len(q) != sum(nx):
+        names = " + ".join(f"{n} ({p})" for n, p in zip(nx, planes))
+        raise InputError(f"--q: the {scenario.name} scenario needs {sum(nx)} values ({names}), got {len(q)}")
+    if r is not None and len(r) != len(planes):
+        raise InputError(f"--r: the {scenario.name} scenario needs {len(planes)} value(s), got {len(r)}")
+    if h is not None and len(h) not in (1, len(planes)):
+        raise InputError(f"--np: give 1 or {len(planes)} value(s), got {len(h)}")
+    gains, start = {}, 0
+    for i, plane in enumerate(planes):
+        base = BASELINE_GAINS[plane]
+        qi = base.q if q is None else q[start:start + nx[i]]
+        ri = base.r if r is None else [r[i]]
+        hi = base.horizon if h is None else (h[0] if len(h) == 1 else h[i])
+        gains[plane] = make_gains(plane, qi, ri, hi, where=f"--q/--r/--np ({plane})")
+        start += nx[i]
+    return Controller(gains)
+
+
+def _run_evaluate(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from auv_mj.closedloop import PlantOptions, run_episode
+    from auv_mj.closedloop.io import write_trajectory_csv
+    from auv_mj.scenarios import preset
+    from auv_mj.vehicle.constants import NPS_AUV_II
+
+    scenario = preset(args.scenario)
+    if args.u0 is not None:
+        if not args.u0 > 0:
+            raise InputError(f"--u0 must be positive, got {args.u0}")
+        scenario = dataclasses.replace(scenario, speed=args.u0)
+    if args.duration is not None:
+        scenario = dataclasses.replace(scenario, duration=args.duration)
+    controller = _controller_from_args(args, scenario)
+    if args.weights is not None:
+        from auv_mj.metrics import parse_weights
+
+        try:
+            parse_weights(args.weights)
+        except ValueError as exc:
+            raise InputError(f"--weights: {exc}") from None
+    rpm_limit = args.rpm_limit
+    needed = NPS_AUV_II.rpm_for_speed(scenario.speed)
+    if rpm_limit is None and args.plant == "mujoco" and needed > NPS_AUV_II.rpm_limit:
+        rpm_limit = float(math.ceil(needed * 1.15 / 100.0) * 100.0)
+        print(f"auv-mj: note: {scenario.speed} m/s needs {needed:.0f} rpm; propeller limit raised "
+              f"from {NPS_AUV_II.rpm_limit:g} to {rpm_limit:g} rpm", file=sys.stderr)
+    if rpm_limit is not None and not rpm_limit > 0:
+        raise InputError(f"--rpm-limit must be positive, got {rpm_limit}")
+    plant = PlantOptions(kind=args.plant, rpm_limit=rpm_limit)
+    ep = run_episode(scenario, controller, plant=plant, weights=args.weights)
+    if args.out:
+        write_trajectory_csv(args.out, ep)
+    if args.rrd:
+        from auv_mj.record import record_episodes
+
+        record_episodes(args.rrd, [ep], names=[f"{scenario.name}_{args.plant}"])
+    summary = ep.summary()
+    summary["speed"] = scenario.speed
+    summary["rpm_limit"] = plant.vehicle().rpm_limit if args.plant == "mujoco" else None
+    if args.json:
+        print(json.dumps(summary, default=_json_default))
+    else:
+        _print_summary(summary)
+    return 0
+
+
+def _json_default(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    raise TypeError(f"not JSON serialisable: {type(value)}")
+
+
+def _print_summary(summary: dict) -> None:
+    print(f"{summary['scenario']} on the {summary['plant']} plant at {summary['speed']} m/s")
+    metrics = summary["metrics"]
+    groups = metrics if "OV" not in metrics else {"": metrics}
+    for plane, m in groups.items():
+        label = f"  {plane}: " if plane else "  "
+        print(label + "  ".join(f"{k} {v:.4g}" for k, v in m.items()))
+    status = f"diverged ({summary['reason']})" if summary["diverged"] else "ok"
+    print(f"  fitness {summary['fitness']:.6g}  {status}")
+
+
+# ---- baselines -------------------------------------------------------------------------------------
+def _add_baselines(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print JSON rows instead of Markdown")
+
+
+def _run_baselines(args: argparse.Namespace) -> int:
+    from auv_mj.report.baselines import comparison, markdown
+
+    table = comparison()
+    print(json.dumps(table, default=_json_default) if args.json else markdown(table))
+    return 0
+
+
 Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
 COMMANDS: list[Command] = [
     ("simulate: open-loop simulation of the nonlinear vehicle from a CSV of commands",
      _add_simulate, _run_simulate),
     ("linearize: linear steering or diving model at a surge speed", _add_linearize, _run_linearize),
+    ("evaluate: one closed-loop episode of an MPC on a scenario and plant", _add_evaluate,
+     _run_evaluate),
+    ("baselines: the protocol's non-optimised MPC on both plants and speeds, beside the paper",
+     _add_baselines, _run_baselines),
 ]
 
 

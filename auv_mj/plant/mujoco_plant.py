@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 
 from auv_mj.plant.kernel import apply_vehicle_forces
-from auv_mj.plant.model import BatchLayout, build_batch, rigid_mass_matrices
+from auv_mj.plant.model import build_batch, rigid_mass_matrices
 from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
 from auv_mj.vehicle.frames import FLIP, FLIP6, euler_to_matrix, flip_rotation, matrix_to_euler
 from auv_mj.vehicle.hydrodynamics import parameter_rows
@@ -105,7 +105,8 @@ class MujocoPlant:
     """
 
     def __init__(self, params: VehicleParams | Sequence[VehicleParams] = NPS_AUV_II,
-                 n_vehicles: int | None = None, *, timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4",
+                 n_vehicles: int | None = None, *, timestep: float = DEFAULT_TIMESTEP,
+                 integrator: str = "RK4",
                  current_ned: Sequence[float] | np.ndarray | None = None):
         if isinstance(params, VehicleParams):
             plist = [params] * (1 if n_vehicles is None else int(n_vehicles))

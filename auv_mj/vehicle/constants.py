@@ -195,7 +195,8 @@ def _group_names(group: str) -> Iterable[str]:
     try:
         return _GROUPS[group]
     except KeyError:
-        raise ValueError(f"unknown coefficient group {group!r}; expected one of {sorted(_GROUPS)}")
+        raise ValueError(
+            f"unknown coefficient group {group!r}; expected one of {sorted(_GROUPS)}") from None
 
 
 def _skew(a: np.ndarray) -> np.ndarray:

@@ -1,0 +1,176 @@
+"""Plant adapters: one interface over the linear and the MuJoCo plant for the episode runner.
+
+An adapter holds N independent copies of a plant (one per controller of a population), maps each
+plant's state to the MPC states of every loop of the scenario, and takes one fin command per loop:
+
+* steering loop: ``[v, r, psi]`` (psi unwrapped, continuous), command -> rudder;
+* diving loop: ``[w, q, theta, z]`` (NED depth), command -> stern planes.
+
+On the MuJoCo plant the fins of planes the scenario does not control stay at zero, the bow planes at
+zero, and the propeller holds the steady rpm of the scenario's speed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from auv_mj.errors import InputError
+from auv_mj.linear import LinearModel
+from auv_mj.plant.linear_plant import LinearPlant
+from auv_mj.plant.mujoco_plant import MujocoPlant, trim_state
+from auv_mj.scenarios import Scenario
+from auv_mj.vehicle.constants import VehicleParams
+
+#: Which actuator (index into [delta_r, delta_s, delta_bp, delta_bs]) each plane commands.
+FIN_OF_PLANE = {"steering": 0, "diving": 1}
+
+
+class LinearAdapter:
+    """N copies of the discrete linear model of each loop (the paper's plant)."""
+
+    def __init__(self, scenario: Scenario, models: Mapping[str, LinearModel], n: int):
+        self.scenario = scenario
+        self.n = n
+        self.plants = {p: LinearPlant(models[p].Ad, models[p].Bd, n) for p in scenario.planes}
+        self._init = scenario.initial_states()
+        self._bound = 1e6
+
+    def reset(self) -> None:
+        for p, plant in self.plants.items():
+            plant.reset(self._init[p])
+
+    def measure(self) -> dict[str, np.ndarray]:
+        return {p: plant.x.copy() for p, plant in self.plants.items()}
+
+    def apply_and_advance(self, commands: Mapping[str, np.ndarray]) -> None:
+        for p, plant in self.plants.items():
+            plant.step(commands[p])
+
+    def check(self, active: np.ndarray) -> dict[int, str]:
+        bad: dict[int, str] = {}
+        for plant in self.plants.values():
+            x = plant.x
+            for i in np.flatnonzero(active & ~np.all(np.isfinite(x), axis=1)):
+                bad.setdefault(int(i), "non-finite state")
+            for i in np.flatnonzero(active & (np.abs(x).max(axis=1) > self._bound)):
+                bad.setdefault(int(i), "state beyond 1e6")
+        return bad
+
+    def freeze(self, vehicles: list[int]) -> None:
+        for plant in self.plants.values():
+            plant.x[vehicles] = np.nan_to_num(plant.x[vehicles])
+
+    def pose(self) -> np.ndarray | None:
+        return None
+
+    def actuators(self) -> np.ndarray | None:
+        return None
+
+    def close(self) -> None:
+        pass
+
+
+class MujocoAdapter:
+    """N vehicles of the nonlinear MuJoCo plant, one per controller."""
+
+    def __init__(self, scenario: Scenario, vehicle: VehicleParams | list[VehicleParams], n: int, *,
+                 timestep: float, current_ned: tuple[float, float, float],
+                 max_roll_deg: float, max_pitch_deg: float):
+        params = vehicle if isinstance(vehicle, list) else [vehicle] * n
+        nominal = params[0]
+        rpm = nominal.rpm_for_speed(scenario.speed)
+        limit = min(p.rpm_limit for p in params)
+        if rpm > limit:
+            raise InputError(
+                f"scenario {scenario.name!r} runs at {scenario.speed} m/s, which needs {rpm:.1f} rpm, "
+                f"above the propeller limit {limit:g} rpm: raise plant.rpm_limit in the config")
+        substeps = scenario.ts / timestep
+        if abs(substeps - round(substeps)) > 1e-9 or round(substeps) < 1:
+            raise InputError(f"the control sample time {scenario.ts} s is not a multiple of the "
+                             f"physics step {timestep} s")
+        self.scenario = scenario
+        self.n = n
+        self.substeps = int(round(substeps))
+        self.plant = MujocoPlant(params, timestep=timestep, current_ned=current_ned)
+        self.rpm = rpm
+        self._fins = np.zeros((n, 4))
+        self._max_roll = math.radians(max_roll_deg)
+        self._max_pitch = math.radians(max_pitch_deg)
+        self._psi = np.zeros(n)
+        self._state = None
+        self._warnings = 0
+        self._speed_bound = 10.0 * scenario.speed + 10.0
+
+    def reset(self) -> None:
+        sc = self.scenario
+        nu, eta, acts = trim_state(self.plant.params[0], sc.speed, depth=sc.depth0,
+                                   heading=sc.heading0)
+        acts = acts.copy()
+        acts[4] = self.rpm
+        self.plant.reset(nu, eta, acts)
+        self.plant.set_command(np.zeros(4), self.rpm)
+        self._fins[:] = 0.0
+        self._state = self.plant.state()
+        self._psi[:] = self._state.eta[:, 5]
+        self._warnings = 0
+
+    def measure(self) -> dict[str, np.ndarray]:
+        s = self._state
+        out = {}
+        for p in self.scenario.planes:
+            if p == "steering":
+                out[p] = np.stack([s.nu[:, 1], s.nu[:, 5], self._psi], axis=1)
+            else:
+                out[p] = np.stack([s.nu[:, 2], s.nu[:, 4], s.eta[:, 4], s.eta[:, 2]], axis=1)
+        return out
+
+    def apply_and_advance(self, commands: Mapping[str, np.ndarray]) -> None:
+        for p, u in commands.items():
+            self._fins[:, FIN_OF_PLANE[p]] = u
+        self.plant.set_command(self._fins)
+        self.plant.step(self.substeps)
+        new = self.plant.state()
+        # unwrap the heading continuously (Euler psi lives in (-pi, pi])
+        dpsi = (new.eta[:, 5] - self._state.eta[:, 5] + np.pi) % (2 * np.pi) - np.pi
+        self._psi = self._psi + dpsi
+        self._state = new
+
+    def check(self, active: np.ndarray) -> dict[int, str]:
+        s = self._state
+        bad: dict[int, str] = {}
+        full = s.as_array()
+        for i in np.flatnonzero(active & ~np.all(np.isfinite(full), axis=1)):
+            bad[int(i)] = "non-finite state"
+        roll, pitch = np.abs(s.eta[:, 3]), np.abs(s.eta[:, 4])
+        for i in np.flatnonzero(active & (roll > self._max_roll)):
+            bad.setdefault(int(i), f"roll beyond {math.degrees(self._max_roll):g} deg")
+        for i in np.flatnonzero(active & (pitch > self._max_pitch)):
+            bad.setdefault(int(i), f"pitch beyond {math.degrees(self._max_pitch):g} deg")
+        speed = np.linalg.norm(s.nu[:, :3], axis=1)
+        for i in np.flatnonzero(active & (speed > self._speed_bound)):
+            bad.setdefault(int(i), "speed beyond a sane bound")
+        warnings = sum(self.plant.warning_counts().values())
+        if warnings > self._warnings:
+            self._warnings = warnings
+            if not bad:  # a warning no state check explains: every active vehicle is suspect
+                for i in np.flatnonzero(active):
+                    bad[int(i)] = f"MuJoCo warning {self.plant.warning_counts()}"
+        return bad
+
+    def freeze(self, vehicles: list[int]) -> None:
+        self.plant.freeze(vehicles)
+        self._state = self.plant.state()
+
+    def pose(self) -> np.ndarray:
+        eta = self._state.eta.copy()
+        eta[:, 5] = self._psi
+        return eta
+
+    def actuators(self) -> np.ndarray:
+        return self._state.actuators.copy()
+
+    def close(self) -> None:
+        self.plant.close()

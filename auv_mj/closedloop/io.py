@@ -1,0 +1,52 @@
+"""Write an episode's trajectory as CSV (``auv-mj evaluate --out``)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from auv_mj.closedloop.episode import EpisodeResult
+from auv_mj.scenarios import PLANES
+
+FIN_NAMES = ("delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
+
+
+def trajectory_columns(ep: EpisodeResult) -> tuple[list[str], np.ndarray]:
+    """Column names and data (K, C): one row per control step.
+
+    Per loop: ``reference``, ``output`` (display units: deg / m), the MPC's states (SI, rad),
+    ``input`` (the MPC's decision, rad) and ``input_applied`` (what reached the fin, rad). With more
+    than one loop each name is prefixed by the plane (``steering_output``). The MuJoCo plant adds the
+    pose (``x, y, z, phi, theta, psi`` as ``pose_*``) and the actual actuators (``actual_*``).
+    """
+    multi = len(ep.loops) > 1
+    names, cols = ["t"], [ep.t]
+    for plane, lp in ep.loops.items():
+        pre = f"{plane}_" if multi else ""
+        names += [f"{pre}reference", f"{pre}output"]
+        cols += [lp.reference, lp.output]
+        names += [f"{pre}{s}" for s in PLANES[plane].states]
+        cols += list(lp.states.T)
+        names += [f"{pre}input", f"{pre}input_applied"]
+        cols += [lp.command, lp.applied]
+    if ep.pose is not None:
+        names += [f"pose_{s}" for s in ("x", "y", "z", "phi", "theta", "psi")]
+        cols += list(ep.pose.T)
+        names += [f"actual_{s}" for s in FIN_NAMES]
+        cols += list(ep.actuators.T)
+    return names, np.column_stack(cols) if len(ep.t) else np.empty((0, len(names)))
+
+
+def write_trajectory_csv(path: str | Path, ep: EpisodeResult) -> Path:
+    """Write :func:`trajectory_columns` to ``path`` (parent folders created)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    names, data = trajectory_columns(ep)
+    with path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(names)
+        for row in data:
+            writer.writerow([repr(float(v)) for v in row])
+    return path

@@ -1,0 +1,177 @@
+"""What a closed-loop episode needs besides the scenario: controller gains, MPC and plant options.
+
+All are frozen dataclasses with the project's defaults (protocol sections 1-3); the experiment
+configs fill them from YAML.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from auv_mj.errors import InputError
+from auv_mj.metrics import WEIGHTS, Weights, parse_weights
+from auv_mj.scenarios import PLANES, Scenario
+from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
+
+PLANT_KINDS = ("linear", "mujoco")
+
+
+@dataclasses.dataclass(frozen=True)
+class LoopGains:
+    """Tuned MPC parameters of one loop: diag(Q) (one per state), diag(R), horizon Np."""
+
+    q: tuple[float, ...]
+    r: tuple[float, ...]
+    horizon: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"q": list(self.q), "r": list(self.r), "horizon": self.horizon}
+
+
+@dataclasses.dataclass(frozen=True)
+class Controller:
+    """One controller for a scenario: the gains of every loop, by plane name."""
+
+    gains: Mapping[str, LoopGains]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {plane: g.to_dict() for plane, g in self.gains.items()}
+
+    @staticmethod
+    def from_dict(data: Mapping[str, Any], where: str = "controller") -> Controller:
+        if not isinstance(data, Mapping):
+            raise InputError(f"{where}: must be a mapping plane -> {{q, r, horizon}}")
+        gains = {}
+        for plane, g in data.items():
+            if plane not in PLANES:
+                raise InputError(f"{where}: unknown plane {plane!r}; expected {sorted(PLANES)}")
+            if not isinstance(g, Mapping) or set(g) != {"q", "r", "horizon"}:
+                raise InputError(f"{where}.{plane}: needs exactly the keys q, r, horizon")
+            gains[plane] = make_gains(plane, g["q"], g["r"], g["horizon"], f"{where}.{plane}")
+        return Controller(MappingProxyType(gains))
+
+
+def make_gains(plane: str, q: Sequence[float] | float, r: Sequence[float] | float, horizon: Any,
+               where: str = "gains") -> LoopGains:
+    """Validated :class:`LoopGains` for ``plane``: len(q) = number of states, q, r > 0, Np >= 1."""
+    nx = len(PLANES[plane].states)
+    q_list = list(np.atleast_1d(np.asarray(q, dtype=float)))
+    r_list = list(np.atleast_1d(np.asarray(r, dtype=float)))
+    if len(q_list) != nx:
+        raise InputError(f"{where}: the {plane} loop has {nx} states "
+                         f"({', '.join(PLANES[plane].states)}), so Q needs {nx} entries, got {len(q_list)}")
+    if len(r_list) != 1:
+        raise InputError(f"{where}: the {plane} loop has one input, so R needs 1 entry, got {len(r_list)}")
+    for name, values in (("Q", q_list), ("R", r_list)):
+        if not all(math.isfinite(v) and v > 0 for v in values):
+            raise InputError(f"{where}: {name} entries must be positive and finite, got {values}")
+    h = float(horizon)
+    if not (math.isfinite(h) and h == int(h) and h >= 1):
+        raise InputError(f"{where}: the horizon Np must be an integer >= 1, got {horizon!r}")
+    return LoopGains(tuple(float(v) for v in q_list), tuple(float(v) for v in r_list), int(h))
+
+
+#: The protocol's non-optimised baselines (section 5).
+BASELINE_GAINS: Mapping[str, LoopGains] = MappingProxyType({
+    "steering": LoopGains((0.1, 0.1, 100.0), (0.5,), 10),
+    "diving": LoopGains((1.0, 1.0, 1.0, 10.0), (0.1,), 10),
+})
+
+#: Default fitness weights per plane: W1 for heading, W3 for depth.
+DEFAULT_WEIGHTS: Mapping[str, Weights] = MappingProxyType({"steering": WEIGHTS["W1"],
+                                                           "diving": WEIGHTS["W3"]})
+
+
+def baseline_controller(scenario: Scenario) -> Controller:
+    """The non-optimised MPC of the protocol for every loop of ``scenario``."""
+    return Controller(MappingProxyType({p: BASELINE_GAINS[p] for p in scenario.planes}))
+
+
+def resolve_weights(scenario: Scenario, weights: Mapping[str, Any] | Any | None) -> dict[str, Weights]:
+    """Weights per plane: None -> defaults; one spec -> every loop; a mapping plane -> spec."""
+    if weights is None:
+        return {p: DEFAULT_WEIGHTS[p] for p in scenario.planes}
+    if isinstance(weights, Mapping):
+        unknown = set(weights) - set(scenario.planes)
+        if unknown:
+            raise InputError(f"weights given for plane(s) {sorted(unknown)} the scenario does not control")
+        out = {p: DEFAULT_WEIGHTS[p] for p in scenario.planes}
+        out.update({p: _weights(w) for p, w in weights.items()})
+        return out
+    return {p: _weights(weights) for p in scenario.planes}
+
+
+def _weights(spec: Any) -> Weights:
+    try:
+        return parse_weights(spec)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+
+
+@dataclasses.dataclass(frozen=True)
+class MPCOptions:
+    """Scenario-independent MPC settings (the choices the paper leaves open, protocol section 3).
+
+    ``fin_limit_rad``: input bound (default the vehicle's +-20 deg). ``du_max_rad``: optional
+    input-rate bound per sample. ``state_bounds``: optional soft bounds per plane,
+    ``{plane: (x_min, x_max)}`` in SI units. ``model_method``: ``analytic`` or ``numeric`` linear
+    model. ``model_speed``: the speed the MPC's model assumes (None: the scenario's speed).
+    ``osqp``: OSQP settings overrides. ``shortcut``: use the exact closed form when no constraint
+    binds (see :mod:`auv_mj.control.mpc`).
+    """
+
+    fin_limit_rad: float = math.radians(20.0)
+    du_max_rad: float | None = None
+    state_bounds: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None = None
+    model_method: str = "analytic"
+    model_speed: float | None = None
+    osqp: Mapping[str, Any] | None = None
+    shortcut: bool = True
+
+
+@dataclasses.dataclass(frozen=True)
+class PlantOptions:
+    """The plant an episode runs on, and the perturbations and health checks of the run.
+
+    ``kind``: ``linear`` (the MPC's discrete model itself) or ``mujoco`` (the nonlinear vehicle).
+    ``params``: vehicle parameters for the MuJoCo plant; ``rpm_limit`` overrides their propeller
+    limit (the 5 m/s scenarios need about 3979 rpm, above the vehicle's 1500: a config must raise it
+    explicitly). ``timestep``: physics step (s). ``current_ned``: constant current (m/s).
+    ``feedback_noise``: per plane, the standard deviation of Gaussian noise added to each fed-back
+    state (SI units), drawn from ``noise_seed``. ``input_delay_steps``: samples between the MPC's
+    decision and its reaching the fins. ``max_roll_deg`` / ``max_pitch_deg``: a run beyond these is
+    stopped as diverged. ``divergence_penalty``: the fitness of a diverged run is
+    ``penalty * (2 - completed fraction)``: finite, and worse the earlier it diverged.
+    """
+
+    kind: str = "linear"
+    params: VehicleParams = NPS_AUV_II
+    rpm_limit: float | None = None
+    timestep: float = 0.05
+    current_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    feedback_noise: Mapping[str, Sequence[float]] | None = None
+    noise_seed: int = 0
+    input_delay_steps: int = 0
+    max_roll_deg: float = 60.0
+    max_pitch_deg: float = 80.0
+    divergence_penalty: float = 1e6
+
+    def __post_init__(self) -> None:
+        if self.kind not in PLANT_KINDS:
+            raise InputError(f"unknown plant {self.kind!r}; expected one of {list(PLANT_KINDS)}")
+        if self.input_delay_steps < 0 or int(self.input_delay_steps) != self.input_delay_steps:
+            raise InputError(f"input_delay_steps must be an integer >= 0, got {self.input_delay_steps}")
+        if not self.timestep > 0:
+            raise InputError(f"plant timestep must be positive, got {self.timestep}")
+
+    def vehicle(self) -> VehicleParams:
+        """The vehicle parameters with the configured propeller limit."""
+        if self.rpm_limit is None:
+            return self.params
+        return dataclasses.replace(self.params, rpm_limit=float(self.rpm_limit))

@@ -1,0 +1,79 @@
+"""The protocol's non-optimised MPC baselines on both plants and both speeds, beside the paper.
+
+``auv-mj baselines`` prints the table that the README quotes (protocol section 5: heading
+Q = diag(0.1, 0.1, 100), R = 0.5, Np = 10; depth Q = diag(1, 1, 1, 10), R = 0.1, Np = 10).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from auv_mj.closedloop import PlantOptions, baseline_controller, run_episode
+from auv_mj.paper import rows
+from auv_mj.scenarios import preset
+
+#: (scenario preset, weights) of every baseline row, and the paper row it is compared with.
+CASES = (
+    ("heading", "W1", "3/5"),
+    ("heading_design", "W1", None),
+    ("depth", "W3", "7/8"),
+    ("depth_feasible", "W3", None),
+    ("depth_design", "W3", None),
+)
+RPM_LIMIT_5MPS = 4500.0  # rpm: 5 m/s needs 3979 rpm, above the vehicle's 1500
+
+
+def baseline_rows() -> list[dict[str, Any]]:
+    """One row per (case, plant): metrics, fitness, status."""
+    out = []
+    for name, weights, _ in CASES:
+        sc = preset(name)
+        for kind in ("linear", "mujoco"):
+            plant = PlantOptions(kind=kind, rpm_limit=RPM_LIMIT_5MPS if sc.speed > 2 else None)
+            ep = run_episode(sc, baseline_controller(sc), plant=plant, weights=weights)
+            m = next(iter(ep.loops.values())).metrics
+            out.append({"scenario": name, "speed": sc.speed, "duration": sc.duration,
+                        "plant": kind, "weights": weights, **m.as_dict(), "fitness": ep.fitness,
+                        "diverged": ep.diverged, "reason": ep.reason})
+    return out
+
+
+def paper_rows() -> list[dict[str, Any]]:
+    out = []
+    for name, weights, table in CASES:
+        if table is None:
+            continue
+        (r,) = rows(table, "baseline")
+        out.append({"scenario": name, "speed": 5.0, "duration": None, "plant": "paper",
+                    "weights": weights, "OV": r.ov if r.ov is not None else 0.0, "IAE": r.iae,
+                    "ITAE": r.itae, "IAVU": r.iavu, "fitness": r.fitness, "diverged": False,
+                    "reason": ""})
+    return out
+
+
+def markdown(table: list[dict[str, Any]]) -> str:
+    head = "| scenario | speed (m/s) | plant | weights | OV % | IAE | ITAE | IAVU (deg) | fitness |"
+    lines = [head, "|" + "---|" * 9]
+    for r in table:
+        status = " (diverged)" if r["diverged"] else ""
+        lines.append(f"| {r['scenario']} | {r['speed']:g} | {r['plant']}{status} | {r['weights']} | "
+                     f"{r['OV']:.3g} | {r['IAE']:.4g} | {r['ITAE']:.4g} | {r['IAVU']:.4g} | "
+                     f"{r['fitness']:.5g} |")
+    return "\n".join(lines)
+
+
+def comparison() -> list[dict[str, Any]]:
+    """Our baselines with the paper's rows interleaved after their scenario."""
+    ours = baseline_rows()
+    paper = {r["scenario"]: r for r in paper_rows()}
+    out = []
+    for name, _, _ in CASES:
+        if name in paper:
+            out.append(paper[name])
+        out.extend(r for r in ours if r["scenario"] == name)
+    return out
+
+
+def as_dicts(table: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [dataclasses.asdict(r) if dataclasses.is_dataclass(r) else dict(r) for r in table]

@@ -1,0 +1,85 @@
+"""End-to-end: ``auv-mj evaluate`` and ``auv-mj baselines`` through the command line."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+
+def test_evaluate_json_linear(cli):
+    res = cli("evaluate", "--scenario", "heading", "--plant", "linear", "--q", "0.1,0.1,100",
+              "--r", "0.5", "--np", "10", "--weights", "W1", "--json")
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert set(doc["metrics"]) == {"OV", "IAE", "ITAE", "IAVU"}
+    assert doc["diverged"] is False and doc["plant"] == "linear"
+    w = [10, 10, 0.1, 10]
+    m = doc["metrics"]
+    assert doc["fitness"] == pytest.approx(sum(wi * m[k] for wi, k in zip(w, ["OV", "IAE", "ITAE", "IAVU"])))
+
+
+def test_evaluate_mujoco_with_trajectory(cli, tmp_path):
+    out = tmp_path / "traj.csv"
+    res = cli("evaluate", "--scenario", "depth_design", "--plant", "mujoco", "--duration", "5",
+              "--out", str(out), "--json")
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert doc["speed"] == 1.8288 and doc["rpm_limit"] == 1500
+    with open(out) as fh:
+        rows = list(csv.reader(fh))
+    header, data = rows[0], np.array(rows[1:], dtype=float)
+    assert header[:9] == ["t", "reference", "output", "w", "q", "theta", "z", "input", "input_applied"]
+    assert data.shape[0] == 50
+    np.testing.assert_allclose(data[:, 0], np.arange(50) * 0.1)
+
+
+def test_evaluate_paper_speed_raises_the_propeller_limit_with_a_notice(cli):
+    res = cli("evaluate", "--scenario", "heading", "--plant", "mujoco", "--duration", "3", "--json")
+    assert res.returncode == 0, res.stderr
+    assert "propeller limit raised" in res.stderr
+    assert json.loads(res.stdout)["rpm_limit"] > 3979
+
+
+def test_evaluate_combined_and_u0(cli):
+    res = cli("evaluate", "--scenario", "combined", "--q", "0.1,0.1,100,1,1,1,10", "--r", "0.5,0.1",
+              "--np", "10,8", "--u0", "3", "--duration", "5", "--json")
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert set(doc["metrics"]) == {"steering", "diving"} and doc["speed"] == 3.0
+    assert doc["controller"]["diving"]["horizon"] == 8
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--scenario", "heading", "--q", "1,2"], "needs 3 values"),
+    (["--scenario", "depth", "--q", "1,2,3"], "needs 4 values"),
+    (["--scenario", "heading", "--np", "0"], "integer >= 1"),
+    (["--scenario", "heading", "--np", "2.5"], "integer >= 1"),
+    (["--scenario", "heading", "--weights", "1,-2,3,4"], "--weights"),
+    (["--scenario", "heading", "--weights", "W9"], "--weights"),
+    (["--scenario", "heading", "--r", "-1"], "positive"),
+    (["--scenario", "heading", "--q", "a,b,c"], "not a comma-separated"),
+    (["--scenario", "heading", "--u0", "-1"], "--u0"),
+])
+def test_evaluate_rejects_bad_input(cli, args, message):
+    res = cli("evaluate", *args)
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], res.stderr
+
+
+def test_evaluate_rejects_unknown_scenario(cli):
+    res = cli("evaluate", "--scenario", "loop_the_loop")
+    assert res.returncode == 2 and "invalid choice" in res.stderr
+
+
+def test_baselines_json(cli):
+    res = cli("baselines", "--json")
+    assert res.returncode == 0, res.stderr
+    rows = json.loads(res.stdout)
+    plants = {(r["scenario"], r["plant"]) for r in rows}
+    assert ("heading", "paper") in plants and ("depth_design", "mujoco") in plants
+    depth = next(r for r in rows if r["scenario"] == "depth" and r["plant"] == "linear")
+    assert depth["IAE"] > 300  # the paper's depth reference is infeasible for this vehicle
