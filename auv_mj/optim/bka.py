@@ -40,7 +40,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from auv_mj.optim.core import ITERATION_END, Algorithm, Batch, register
+from auv_mj.optim.algorithm import ITERATION_END, Algorithm, Batch, register
 
 REFERENCE = {
     "r_per_run": True,

@@ -6,7 +6,7 @@ coordinates the sampling is log-uniform). Evaluations: ``pop`` initially and ``p
 
 from __future__ import annotations
 
-from auv_mj.optim.core import ITERATION_END, Algorithm, Batch, register
+from auv_mj.optim.algorithm import ITERATION_END, Algorithm, Batch, register
 
 
 @register("random")

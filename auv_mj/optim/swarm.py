@@ -14,7 +14,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from auv_mj.optim.core import ITERATION_END, Algorithm, Batch, register
+from auv_mj.optim.algorithm import ITERATION_END, Algorithm, Batch, register
 
 
 @dataclass(frozen=True)

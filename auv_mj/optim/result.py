@@ -1,0 +1,55 @@
+"""Result of :func:`auv_mj.optim.minimize` and its JSON form."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+def jsonable(v: Any) -> Any:
+    """Nested numpy/python values as JSON-serialisable python; non-finite floats -> None."""
+    if isinstance(v, np.ndarray):
+        return [jsonable(x) for x in v.tolist()]
+    if isinstance(v, (list, tuple)):
+        return [jsonable(x) for x in v]
+    if isinstance(v, dict):
+        return {str(k): jsonable(x) for k, x in v.items()}
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    return v
+
+
+@dataclass
+class OptimizeResult:
+    """Result of :func:`minimize` (also passed, in progress, to the callback).
+
+    ``x`` is in user coordinates (integer dims exact), ``fun = inf`` if no evaluation was finite.
+    ``history[i]`` has ``nit``, ``nfev_so_far``, ``best_so_far``, ``population_fitness`` and
+    ``complete`` (False only for a final iteration cut short by ``max_evals``).
+    """
+
+    x: np.ndarray
+    fun: float
+    nfev: int
+    nit: int
+    history: list[dict[str, Any]]
+    message: str
+    success: bool
+    method: str
+    options: dict[str, Any]
+    pop_size: int = 0
+    max_iter: int = 0
+    max_evals: int | None = None
+    seed: int | None = None
+    space: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable dict; non-finite floats (inf) become None."""
+        return jsonable(asdict(self))
