@@ -216,6 +216,77 @@ def _run_baselines(args: argparse.Namespace) -> int:
     return 0
 
 
+# ---- run / report / view --------------------------------------------------------------------------
+def _add_run(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="experiment config (YAML), e.g. experiments/quick.yaml")
+    p.add_argument("--out", default=None, help="results folder (default results/<config name>)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--backend", choices=["local", "dask", "serial"], default="local",
+                   help="local process pool (default), a Dask cluster, or in-process")
+    p.add_argument("--scheduler", default=None,
+                   help="Dask scheduler address (with --backend dask; none: start a local cluster)")
+    p.add_argument("--resume", action="store_true", help="finish the runs missing in --out")
+    p.add_argument("--runs", type=int, default=None, help="number of runs (overrides the config)")
+    p.add_argument("--variant", action="append", default=None,
+                   help="run only this variant of the config (repeatable)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _run_run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from auv_mj.experiment.config import load_config
+    from auv_mj.experiment.runner import run_experiment
+    from auv_mj.report.experiment import build_reports
+
+    configs = load_config(args.config, args.variant)
+    out = Path(args.out) if args.out else Path("results") / Path(args.config).stem
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be >= 1, got {args.workers}")
+    multi = len(configs) > 1 or "/" in configs[0].name
+    for cfg in configs:
+        target = out / cfg.name.split("/", 1)[1] if multi else out
+        print(f"auv-mj: {cfg.name} -> {target}", file=sys.stderr)
+        run_experiment(cfg, target, workers=args.workers, backend=args.backend,
+                       scheduler=args.scheduler, resume=args.resume, runs=args.runs,
+                       progress=False if args.no_progress else None, report=not multi)
+    if multi:
+        build_reports(out)
+    print(f"auv-mj: results in {out}", file=sys.stderr)
+    return 0
+
+
+def _add_report(p: argparse.ArgumentParser) -> None:
+    p.add_argument("dir", help="results folder of `auv-mj run`")
+
+
+def _run_report(args: argparse.Namespace) -> int:
+    from auv_mj.report.experiment import build_reports
+
+    for s in build_reports(args.dir):
+        print(f"auv-mj: report of {s['experiment']} rebuilt", file=sys.stderr)
+    return 0
+
+
+def _add_view(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="a .rrd recording")
+
+
+def _run_view(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from auv_mj.record import view
+
+    path = Path(args.file)
+    if not path.is_file():
+        raise InputError(f"{path}: no such recording")
+    try:
+        view(path)
+    except RuntimeError as exc:
+        raise InputError(str(exc)) from None
+    return 0
+
+
 Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
 COMMANDS: list[Command] = [
     ("simulate: open-loop simulation of the nonlinear vehicle from a CSV of commands",
@@ -225,6 +296,10 @@ COMMANDS: list[Command] = [
      _run_evaluate),
     ("baselines: the protocol's non-optimised MPC on both plants and speeds, beside the paper",
      _add_baselines, _run_baselines),
+    ("run: run an experiment config (tuning runs, then tables, figures, recording, claims)",
+     _add_run, _run_run),
+    ("report: rebuild tables, figures and claims of a results folder", _add_report, _run_report),
+    ("view: open a .rrd recording in the Rerun viewer", _add_view, _run_view),
 ]
 
 

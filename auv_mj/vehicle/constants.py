@@ -157,6 +157,12 @@ class VehicleParams:
         """Total inertia M = M_RB + M_A seen by the dynamics (FRD, about CO)."""
         return self.rigid_mass_matrix() + self.added_mass_matrix()
 
+    def __reduce__(self):
+        """Pickle with the coefficient table as a plain dict (a mappingproxy does not pickle)."""
+        state = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        state["coefficients"] = dict(self.coefficients)
+        return (_rebuild_params, (state,))
+
     def rpm_for_speed(self, speed: float) -> float:
         """Steady propeller speed (rpm) for a surge speed (m/s) through the water."""
         return speed / self.prop_speed_ratio * 60.0 / (2.0 * np.pi)
@@ -177,6 +183,12 @@ class VehicleParams:
                 raise ValueError(f"unknown hydrodynamic coefficient {name!r}")
             table[name] *= factor
         return dataclasses.replace(self, coefficients=MappingProxyType(table))
+
+
+def _rebuild_params(state: dict) -> VehicleParams:
+    state = dict(state)
+    state["coefficients"] = MappingProxyType(dict(state["coefficients"]))
+    return VehicleParams(**state)
 
 
 _GROUPS: Mapping[str, tuple[str, ...]] = MappingProxyType({

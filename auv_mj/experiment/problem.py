@@ -1,0 +1,131 @@
+"""The tuning problem: a decision vector [diag(Q), diag(R), Np] per loop <-> a controller, and the
+batched closed-loop evaluation of a population.
+
+The decision vector of a scenario concatenates, for each loop in order, its Q diagonal (one entry
+per state), its R and its integer horizon Np; dimensions are named ``<plane>.q_<state>``,
+``<plane>.r``, ``<plane>.Np``. :meth:`TuningProblem.map` has the ``workers(func, xs)`` signature of
+:func:`auv_mj.optim.minimize`: it evaluates a whole population as one batch of closed-loop episodes
+(one MuJoCo model stepping every vehicle), and is what the runner passes as ``workers``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from auv_mj.closedloop import Controller, EpisodeResult, LoopGains, run_episodes
+from auv_mj.closedloop.options import MPCOptions, PlantOptions
+from auv_mj.experiment.config import ExperimentConfig, SearchSpec
+from auv_mj.metrics import Weights
+from auv_mj.optim import SearchSpace
+from auv_mj.scenarios import PLANES, Scenario
+
+
+def search_space(scenario: Scenario, search: SearchSpec) -> SearchSpace:
+    """The named, bounded search space of a scenario (integer horizons, configured coordinates)."""
+    bounds, integer, coords, names = [], [], [], []
+    for plane in scenario.planes:
+        ps = search.planes[plane]
+        for state, b in zip(PLANES[plane].states, ps.q, strict=True):
+            bounds.append(b)
+            integer.append(False)
+            coords.append(search.coords["q"])
+            names.append(f"{plane}.q_{state}")
+        bounds.append(ps.r[0])
+        integer.append(False)
+        coords.append(search.coords["r"])
+        names.append(f"{plane}.r")
+        bounds.append(ps.horizon)
+        integer.append(True)
+        coords.append(search.coords.get("horizon", "raw"))
+        names.append(f"{plane}.Np")
+    return SearchSpace(bounds, integer, coords, names)
+
+
+def controller_from_vector(scenario: Scenario, x: Sequence[float]) -> Controller:
+    """Decode a decision vector (user coordinates) into a :class:`Controller`."""
+    gains, i = {}, 0
+    for plane in scenario.planes:
+        nx = len(PLANES[plane].states)
+        q = tuple(float(v) for v in x[i:i + nx])
+        r = (float(x[i + nx]),)
+        horizon = int(round(float(x[i + nx + 1])))
+        gains[plane] = LoopGains(q, r, horizon)
+        i += nx + 2
+    if i != len(x):
+        raise ValueError(f"decision vector of length {len(x)}, the scenario needs {i}")
+    return Controller(gains)
+
+
+def vector_from_controller(scenario: Scenario, controller: Controller) -> np.ndarray:
+    """Encode a controller as a decision vector."""
+    out: list[float] = []
+    for plane in scenario.planes:
+        g = controller.gains[plane]
+        out += [*g.q, *g.r, float(g.horizon)]
+    return np.array(out)
+
+
+@dataclasses.dataclass
+class TuningProblem:
+    """Fitness of MPC parameters on one scenario and plant (lower is better).
+
+    ``fitness_of`` turns the episodes of one decision vector into its fitness: by default the single
+    nominal episode's fitness; a robust problem evaluates each vector on several perturbed plants
+    (``vehicles``) and reduces them with a statistic.
+    """
+
+    scenario: Scenario
+    plant: PlantOptions
+    mpc: MPCOptions
+    weights: Mapping[str, Weights]
+    space: SearchSpace
+    plant_set: Sequence[Any] | None = None  # perturbed plant samples (robust tuning)
+    reduce: Callable[[np.ndarray], float] | None = None
+    n_episodes: int = 0  # closed-loop episodes run so far (a robust evaluation runs several)
+
+    @classmethod
+    def from_config(cls, cfg: ExperimentConfig) -> TuningProblem:
+        problem = cls(cfg.scenario, cfg.plant, cfg.mpc, cfg.weights,
+                      search_space(cfg.scenario, cfg.search))
+        if cfg.robust is not None:
+            from auv_mj.perturbations import robust_plant_set
+
+            problem.plant_set, problem.reduce = robust_plant_set(cfg.robust, cfg.plant)
+        return problem
+
+    def controller(self, x: Sequence[float]) -> Controller:
+        return controller_from_vector(self.scenario, x)
+
+    def episodes(self, controllers: Sequence[Controller]) -> list[EpisodeResult]:
+        """Nominal episodes of ``controllers`` (one batch)."""
+        self.n_episodes += len(controllers)
+        return run_episodes(self.scenario, controllers, plant=self.plant, mpc=self.mpc,
+                            weights=self.weights)
+
+    def evaluate(self, xs: Sequence[Sequence[float]]) -> list[float]:
+        """Fitness of each decision vector, the population evaluated together."""
+        controllers = [self.controller(x) for x in xs]
+        if not controllers:
+            return []
+        if self.plant_set is None:
+            return [ep.fitness for ep in self.episodes(controllers)]
+        return self._robust_fitness(controllers)
+
+    def _robust_fitness(self, controllers: list[Controller]) -> list[float]:
+        from auv_mj.perturbations import run_on_plant_set
+
+        table = run_on_plant_set(self.scenario, controllers, self.plant_set, mpc=self.mpc,
+                                 weights=self.weights)  # (n_controllers, n_plants) fitness
+        self.n_episodes += table.size
+        return [float(self.reduce(row)) for row in table]
+
+    def __call__(self, x: Sequence[float]) -> float:
+        return self.evaluate([x])[0]
+
+    def map(self, func: Callable[[Any], float], xs: Iterable[Sequence[float]]) -> list[float]:
+        """``workers`` hook of :func:`auv_mj.optim.minimize`: evaluate a population in one batch."""
+        return self.evaluate(list(xs))

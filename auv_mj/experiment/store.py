@@ -1,0 +1,154 @@
+"""The results folder of one experiment: resolved config, one JSON per finished run, reports.
+
+Layout of ``DIR/``::
+
+    config.yaml            the resolved config (defaults filled in) and its hash
+    runs/<label>/run_NNN.json   one record per finished tuning run (written atomically)
+    baseline.json          the non-optimised MPC on the same scenario and plant
+    summary.json           per algorithm: best, median, IQR ... (rebuilt by ``auv-mj report``)
+    tables/  figures/  recording.rrd  claims.md
+
+A run file is written to a temporary name in the same folder and renamed into place, so a run is
+either complete on disk or absent: an interrupted experiment loses nothing that was finished, and
+``--resume`` finishes exactly the runs that are missing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+from auv_mj.errors import InputError
+from auv_mj.experiment.yamlio import dump_yaml
+
+
+def json_default(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def _sanitize(value: Any) -> Any:
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _sanitize(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_sanitize(v) for v in value]
+    return value
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write JSON to ``path`` atomically (temporary file in the same folder, then rename)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            json.dump(_sanitize(data), fh, default=json_default, allow_nan=False)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def config_hash(resolved: dict[str, Any]) -> str:
+    """Hash of what determines every run's numbers (not the number of runs, not the outputs)."""
+    relevant = {k: v for k, v in resolved.items() if k not in ("runs", "outputs", "description")}
+    text = json.dumps(relevant, sort_keys=True, default=json_default)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+class ResultStore:
+    """Reads and writes one experiment's results folder."""
+
+    def __init__(self, root: str | Path):
+        self.root = Path(root)
+
+    @property
+    def runs_dir(self) -> Path:
+        return self.root / "runs"
+
+    def run_path(self, label: str, run: int) -> Path:
+        return self.runs_dir / label / f"run_{run:03d}.json"
+
+    def prepare(self, resolved: dict[str, Any], chash: str, *, resume: bool) -> None:
+        """Create the folder and write the resolved config; refuse to mix different configs."""
+        cfg_path = self.root / "config.yaml"
+        existing = self.read_hash()
+        has_runs = any(self.runs_dir.glob("*/run_*.json")) if self.runs_dir.exists() else False
+        if existing is not None and existing != chash and has_runs:
+            raise InputError(f"{self.root} holds results of a different config (hash {existing}, "
+                             f"this one {chash}); choose another --out or remove the folder")
+        if has_runs and not resume:
+            raise InputError(f"{self.root} already holds finished runs; pass --resume to finish "
+                             f"the missing ones, or choose another --out")
+        self.root.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(cfg_path, f"# config hash: {chash}\n" + dump_yaml(resolved))
+
+    def read_hash(self) -> str | None:
+        cfg_path = self.root / "config.yaml"
+        if not cfg_path.exists():
+            return None
+        first = cfg_path.read_text().splitlines()[:1]
+        if first and first[0].startswith("# config hash: "):
+            return first[0].removeprefix("# config hash: ").strip()
+        return None
+
+    def has_run(self, label: str, run: int, chash: str) -> bool:
+        path = self.run_path(label, run)
+        if not path.exists():
+            return False
+        try:
+            record = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError):
+            return False
+        return record.get("config_hash") == chash
+
+    def save_run(self, record: dict[str, Any]) -> Path:
+        path = self.run_path(record["algorithm"], int(record["run"]))
+        write_json_atomic(path, record)
+        return path
+
+    def load_runs(self) -> list[dict[str, Any]]:
+        """Every finished run record, sorted by (algorithm, run)."""
+        out = []
+        for path in sorted(self.runs_dir.glob("*/run_*.json")) if self.runs_dir.exists() else []:
+            try:
+                out.append(json.loads(path.read_text()))
+            except json.JSONDecodeError as exc:
+                raise InputError(f"{path}: not a valid run file ({exc})") from None
+        return sorted(out, key=lambda r: (r["algorithm"], r["run"]))
+
+    def write_json(self, name: str, data: Any) -> Path:
+        path = self.root / name
+        write_json_atomic(path, data)
+        return path
+
+    def read_json(self, name: str) -> Any:
+        path = self.root / name
+        return json.loads(path.read_text()) if path.exists() else None
+
+    def labels(self) -> Iterable[str]:
+        return sorted(p.name for p in self.runs_dir.iterdir() if p.is_dir()) if self.runs_dir.exists() else []

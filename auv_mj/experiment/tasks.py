@@ -1,0 +1,109 @@
+"""One tuning run as a self-contained task: (experiment, algorithm, run index, seed) -> run record.
+
+A :class:`RunTask` carries the config *data* (plain, picklable) rather than the built config, and the
+worker rebuilds the experiment from it, so the same task runs identically in-process, in a local
+process pool or on a Dask worker. Each run evaluates its populations as batches in its own process;
+parallelism is over runs, so no run's numbers depend on how many workers there are.
+
+Seeds: run ``i`` of every algorithm gets the seed ``SeedSequence([base_seed, i])`` (paired across
+algorithms: the same run index starts every algorithm from the same random stream), independent of
+the order and place of execution.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from auv_mj.experiment.config import ExperimentConfig, build_config
+from auv_mj.experiment.problem import TuningProblem, controller_from_vector
+
+
+def run_seed(base_seed: int, run: int) -> int:
+    """The seed of run ``run`` (64-bit), derived from the experiment's base seed."""
+    return int(np.random.SeedSequence([base_seed, run]).generate_state(1, np.uint64)[0])
+
+
+@dataclasses.dataclass(frozen=True)
+class RunTask:
+    """Everything a worker needs to do one tuning run."""
+
+    data: Any  # merged config data of the variant
+    source: str
+    variant: str | None
+    label: str
+    run: int
+    seed: int
+    config_hash: str
+
+    @property
+    def key(self) -> str:
+        return f"{self.label}/run_{self.run:03d}"
+
+
+def build_task_config(task: RunTask) -> ExperimentConfig:
+    return build_config(task.data, task.source, task.variant)
+
+
+ProgressFn = Callable[[str, int], None]
+
+
+def execute(task: RunTask, progress: ProgressFn | None = None) -> dict[str, Any]:
+    """Run one tuning run and return its record (see :func:`run_record`)."""
+    from auv_mj.optim import minimize
+
+    t0 = time.perf_counter()
+    cfg = build_task_config(task)
+    problem = TuningProblem.from_config(cfg)
+    spec = cfg.algorithm(task.label)
+
+    def callback(intermediate) -> None:
+        if progress is not None:
+            progress(task.key, int(intermediate.nfev))
+
+    result = minimize(problem, problem.space, method=spec.method, options=dict(spec.options),
+                      pop_size=cfg.budget.pop_size, rng=task.seed, workers=problem.map,
+                      max_iter=cfg.budget.iterations, max_evals=cfg.budget.evaluations,
+                      callback=callback)
+    best = controller_from_vector(cfg.scenario, result.x)
+    (episode,) = problem.episodes([best])  # the best controller's nominal episode, for its metrics
+    record = run_record(task, cfg, result, best, episode, problem.n_episodes,
+                        time.perf_counter() - t0)
+    return record
+
+
+def _finite(v: float) -> float | None:
+    return float(v) if math.isfinite(v) else None
+
+
+def run_record(task: RunTask, cfg: ExperimentConfig, result, best, episode, n_episodes: int,
+               wall: float) -> dict[str, Any]:
+    """The JSON record of one finished run."""
+    res = result.to_dict()
+    return {
+        "experiment": cfg.name,
+        "config_hash": task.config_hash,
+        "algorithm": task.label,
+        "method": cfg.algorithm(task.label).method,
+        "options": res.get("options"),
+        "run": task.run,
+        "seed": task.seed,
+        "pop_size": res.get("pop_size"),
+        "best_x": res.get("x"),
+        "best_controller": best.to_dict(),
+        "best_fitness": _finite(result.fun),
+        "nominal_fitness": _finite(episode.fitness),
+        "metrics": episode.metrics,
+        "diverged": episode.diverged,
+        "nfev": int(result.nfev),
+        "nit": int(result.nit),
+        "episodes": int(n_episodes),
+        "message": res.get("message"),
+        "history": res.get("history"),
+        "wall_time_s": wall,
+    }

@@ -1,0 +1,175 @@
+"""The paper's headline claims, checked on one experiment (protocol section 10).
+
+Claims:
+
+1. *IBKA improves on the non-optimised MPC* by the paper's percentages (heading W1: IAE -5.97 %,
+   ITAE -18.24 %; heading W2: IAE -6.29 %, ITAE -16.50 %; depth W3: IAE -91.86 %, ITAE -94.78 %).
+   Checked on the best run (as the paper reports) and on the median over runs. It *holds* when
+   IBKA improves both metrics; the magnitudes are reported beside the paper's (the paper's model
+   coefficients are unpublished, so they are not expected to match).
+2. *IBKA is the best algorithm* of the comparison. Checked by best run (the paper's criterion), by
+   median over runs, and by rank-sum tests (p < 0.05), at equal iterations and at equal evaluations.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from auv_mj.experiment.config import ExperimentConfig
+from auv_mj.metrics import WEIGHTS
+from auv_mj.paper import CLAIMS
+
+ALPHA = 0.05
+
+
+def study_key(cfg: ExperimentConfig) -> str | None:
+    """Which paper claim applies: ``heading_W1``, ``heading_W2``, ``depth_W3`` or None."""
+    if len(cfg.scenario.planes) != 1:
+        return None
+    plane = cfg.scenario.planes[0]
+    w = cfg.weights[plane]
+    name = next((n for n, v in WEIGHTS.items() if v == w), None)
+    key = {"steering": "heading", "diving": "depth"}[plane] + f"_{name}"
+    return key if key in CLAIMS else None
+
+
+def _pct(new: float | None, old: float | None) -> float | None:
+    if new is None or old is None or not old or not (math.isfinite(new) and math.isfinite(old)):
+        return None
+    return 100.0 * (new - old) / abs(old)
+
+
+def _loop_metrics(metrics: Mapping[str, Any] | None) -> Mapping[str, Any]:
+    if not metrics:
+        return {}
+    return metrics if "IAE" in metrics else next(iter(metrics.values()))
+
+
+def improvement(cfg: ExperimentConfig, summary: Mapping[str, Any], runs_metrics: Sequence[Mapping]
+                ) -> dict[str, Any] | None:
+    """IBKA against the baseline: best run and median over runs, percent change of IAE and ITAE."""
+    key = study_key(cfg)
+    base = summary.get("baseline")
+    if "ibka" not in summary["best_runs"] or not base:
+        return None
+    b = _loop_metrics(base["metrics"])
+    best = _loop_metrics(summary["best_runs"]["ibka"]["metrics"])
+    out: dict[str, Any] = {"paper": dict(CLAIMS[key]) if key else None, "best_run": {},
+                           "median_run": {}}
+    for metric in ("IAE", "ITAE"):
+        out["best_run"][metric] = _pct(best.get(metric), b.get(metric))
+        changes = [_pct(_loop_metrics(m).get(metric), b.get(metric)) for m in runs_metrics]
+        changes = [c for c in changes if c is not None]
+        out["median_run"][metric] = float(np.median(changes)) if changes else None
+    vals = [out["best_run"][m] for m in ("IAE", "ITAE")]
+    out["holds_best_run"] = all(v is not None and v < 0 for v in vals)
+    med = [out["median_run"][m] for m in ("IAE", "ITAE")]
+    out["holds_median"] = all(v is not None and v < 0 for v in med)
+    return out
+
+
+def ranking(summary: Mapping[str, Any], block: str) -> dict[str, Any] | None:
+    """Is IBKA first, by best run, by median, and significantly better than every other?"""
+    algs = summary["algorithms"]
+    if "ibka" not in algs or len(algs) < 2:
+        return None
+    s = summary[block]["summary"]
+    rs = summary[block].get("ranksum_vs_ibka", {})
+    by_best = sorted(algs, key=lambda a: (_inf(s[a]["best"]), a != "ibka"))
+    by_median = sorted(algs, key=lambda a: (_inf(s[a]["median"]), a != "ibka"))
+    others = [a for a in algs if a != "ibka"]
+    sig_better = [a for a in others if rs.get(a, {}).get("p_value") is not None
+                  and rs[a]["p_value"] < ALPHA and _inf(s["ibka"]["median"]) < _inf(s[a]["median"])]
+    sig_worse = [a for a in others if rs.get(a, {}).get("p_value") is not None
+                 and rs[a]["p_value"] < ALPHA and _inf(s["ibka"]["median"]) > _inf(s[a]["median"])]
+    return {"order_by_best": _order(by_best, s, "best"),
+            "order_by_median": _order(by_median, s, "median"),
+            "ibka_first_by_best": by_best[0] == "ibka",
+            "ibka_first_by_median": by_median[0] == "ibka",
+            "ibka_alone_first_by_best": _alone_first(by_best, s, "best"),
+            "significantly_better_than": sig_better, "significantly_worse_than": sig_worse,
+            "p_values": {a: rs.get(a, {}).get("p_value") for a in others}}
+
+
+def _order(order: list[str], s: Mapping[str, Any], key: str) -> str:
+    """``a < b = c``: the ranking with ties shown."""
+    out = order[0]
+    for prev, cur in zip(order, order[1:]):
+        out += (" = " if _inf(s[prev][key]) == _inf(s[cur][key]) else " < ") + cur
+    return out
+
+
+def _alone_first(order: list[str], s: Mapping[str, Any], key: str) -> bool:
+    return order[0] == "ibka" and (len(order) == 1 or _inf(s[order[1]][key]) > _inf(s["ibka"][key]))
+
+
+def _inf(v: float | None) -> float:
+    return math.inf if v is None else float(v)
+
+
+def experiment_claims(cfg: ExperimentConfig, summary: Mapping[str, Any]) -> dict[str, Any]:
+    """Both claims on one experiment's summary (:func:`auv_mj.report.experiment.summarize`)."""
+    return {
+        "experiment": cfg.name, "scenario": cfg.scenario.name, "plant": cfg.plant.kind,
+        "speed": cfg.scenario.speed, "study": study_key(cfg),
+        "improvement": improvement(cfg, summary, summary.get("run_metrics", {}).get("ibka", [])),
+        "ranking_equal_iterations": ranking(summary, "equal_iterations"),
+        "ranking_equal_evaluations": ranking(summary, "equal_evaluations_stats"),
+        "equal_evaluations": summary.get("equal_evaluations"),
+    }
+
+
+def _yes(v: bool | None) -> str:
+    return "-" if v is None else ("holds" if v else "does not hold")
+
+
+def _p(v: float | None) -> str:
+    return "-" if v is None or not math.isfinite(v) else f"{v:+.2f} %"
+
+
+def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
+    """Markdown: one section per experiment, each claim with its verdict and numbers."""
+    lines = ["# The paper's headline claims, checked", "",
+             "Claim 1: IBKA improves IAE and ITAE over the non-optimised MPC (paper: heading W1 "
+             "-5.97 % / -18.24 %, W2 -6.29 % / -16.50 %, depth W3 -91.86 % / -94.78 %). "
+             "Claim 2: IBKA is the best of the compared algorithms. p-values: two-sided rank-sum "
+             f"tests over runs, significant at {ALPHA}.", ""]
+    for c in claims:
+        lines.append(f"## {c['experiment']} ({c['plant']} plant, {c['speed']:g} m/s, "
+                     f"scenario {c['scenario']})")
+        lines.append("")
+        imp = c.get("improvement")
+        if imp:
+            paper = imp.get("paper") or {}
+            lines.append("| IBKA vs non-optimised | IAE | ITAE | verdict |")
+            lines.append("|---|---|---|---|")
+            if paper:
+                lines.append(f"| paper (best of 20 runs) | {_p(paper.get('IAE'))} | "
+                             f"{_p(paper.get('ITAE'))} | |")
+            lines.append(f"| here, best run | {_p(imp['best_run']['IAE'])} | "
+                         f"{_p(imp['best_run']['ITAE'])} | {_yes(imp['holds_best_run'])} |")
+            lines.append(f"| here, median over runs | {_p(imp['median_run']['IAE'])} | "
+                         f"{_p(imp['median_run']['ITAE'])} | {_yes(imp['holds_median'])} |")
+            lines.append("")
+        for key, label in (("ranking_equal_iterations", "equal iterations (the paper's)"),
+                           ("ranking_equal_evaluations",
+                            f"equal evaluations ({c.get('equal_evaluations')})")):
+            r = c.get(key)
+            if not r:
+                continue
+            ps = ", ".join(f"{a} p = {v:.3g}" if v is not None and math.isfinite(v) else f"{a} p = -"
+                           for a, v in r["p_values"].items())
+            tie = ("" if r["ibka_alone_first_by_best"] or not r["ibka_first_by_best"]
+                   else " (tied)")
+            lines.append(f"IBKA best at {label}: by best run {_yes(r['ibka_first_by_best'])}{tie} "
+                         f"(order {r['order_by_best']}); by median "
+                         f"{_yes(r['ibka_first_by_median'])} (order "
+                         f"{r['order_by_median']}); significantly better than "
+                         f"{', '.join(r['significantly_better_than']) or 'none'}, significantly "
+                         f"worse than {', '.join(r['significantly_worse_than']) or 'none'} ({ps}).")
+            lines.append("")
+    return "\n".join(lines) + "\n"

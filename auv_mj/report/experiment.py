@@ -1,0 +1,289 @@
+"""The report of one experiment folder: summary, tables, figures, Rerun recording, claims.
+
+:func:`build_report` reads only the folder (``config.yaml``, ``runs/``, ``baseline.json``), so
+``auv-mj report DIR`` rebuilds everything from the run files.
+
+* ``summary.json``: per algorithm, statistics of the runs' best fitness at equal iterations (each
+  algorithm's full budget, the paper's comparison) and at equal evaluations (every algorithm cut at
+  the smallest budget of any algorithm), rank-sum tests against IBKA, the best run.
+* ``tables/results.md|csv``: the paper's Tables 3-10 layout (the best run's Q, R, Np, fitness and
+  metrics) with median, IQR, the p-value against IBKA and the A12 effect size; ``tables/
+  equal_evaluations.md|csv`` the same statistics at equal evaluations; the baseline alongside.
+* ``figures/``: convergence against iterations and against evaluations (geometric mean with a 95%
+  band over runs), and the closed-loop responses of each algorithm's best controller against the
+  non-optimised MPC (output and reference, error, fin command), as the paper's Figures 3-9.
+* ``recording.rrd``: convergence on an iteration timeline and the best controllers' episodes.
+* ``claims.md``: the paper's headline claims for this study (:mod:`auv_mj.report.claims`).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from auv_mj.closedloop import Controller, EpisodeResult, baseline_controller, run_episodes
+from auv_mj.errors import InputError
+from auv_mj.experiment.config import ExperimentConfig, build_config
+from auv_mj.experiment.store import ResultStore, write_text_atomic
+from auv_mj.report import stats
+from auv_mj.report.claims import experiment_claims, render_claims
+
+REFERENCE = "ibka"
+
+
+def load_experiment_config(root: Path) -> ExperimentConfig:
+    path = root / "config.yaml"
+    if not path.exists():
+        raise InputError(f"{root}: not an experiment folder (no config.yaml)")
+    return build_config(yaml.safe_load(path.read_text()), str(path))
+
+
+def _fmt(v: Any, digits: int = 4) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "inf" if v > 0 else "nan"
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def equal_evaluation_budget(runs: Sequence[Mapping[str, Any]]) -> int:
+    """The largest budget every run reached: the smallest ``nfev`` of any run."""
+    return min(int(r["nfev"]) for r in runs)
+
+
+def summarize(runs: Sequence[Mapping[str, Any]], baseline: Mapping[str, Any] | None) -> dict[str, Any]:
+    """Statistics at equal iterations and at equal evaluations, rank-sum tests against IBKA."""
+    groups = stats.group_by_algorithm(runs)
+    n_eq = equal_evaluation_budget(runs)
+    at_eq = stats.best_at_evaluations(runs, n_eq)
+    ref = REFERENCE if REFERENCE in groups else None
+    out: dict[str, Any] = {
+        "algorithms": list(groups), "n_runs": {a: len(g) for a, g in groups.items()},
+        "reference": ref, "equal_evaluations": n_eq,
+        "evaluations_per_run": {a: sorted({int(r["nfev"]) for r in g}) for a, g in groups.items()},
+        "equal_iterations": {"summary": stats.summary_by_algorithm(runs)},
+        "equal_evaluations_stats": {"summary": stats.summary_by_algorithm(at_eq)},
+        "baseline": baseline,
+    }
+    if ref is not None and len(groups) > 1:
+        out["equal_iterations"]["ranksum_vs_ibka"] = stats.ranksum_vs(runs, reference=ref)
+        out["equal_evaluations_stats"]["ranksum_vs_ibka"] = stats.ranksum_vs(at_eq, reference=ref)
+    out["best_runs"] = {a: _best_run(g) for a, g in groups.items()}
+    out["run_metrics"] = {a: [r.get("metrics") for r in g] for a, g in groups.items()}
+    return out
+
+
+def _best_run(group: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    best = min(group, key=lambda r: math.inf if r.get("best_fitness") is None else r["best_fitness"])
+    return {k: best.get(k) for k in ("run", "seed", "best_fitness", "best_controller", "metrics",
+                                     "nfev", "diverged")}
+
+
+# ---- tables ----------------------------------------------------------------------------------------
+def _metric_columns(metrics: Mapping[str, Any] | None) -> list[tuple[str, Any]]:
+    if not metrics:
+        return []
+    flat = metrics if "IAE" in metrics else None
+    groups = {"": flat} if flat is not None else metrics
+    cols = []
+    for plane, m in groups.items():
+        pre = f"{plane} " if plane and len(groups) > 1 else ""
+        for key in ("OV", "IAE", "ITAE", "IAVU"):
+            cols.append((f"{pre}{key}", (m or {}).get(key)))
+    return cols
+
+
+def _gain_columns(controller: Mapping[str, Any] | None) -> list[tuple[str, Any]]:
+    cols = []
+    for plane, g in (controller or {}).items():
+        pre = f"{plane} " if len(controller) > 1 else ""
+        cols += [(f"{pre}Q", ", ".join(f"{v:.4g}" for v in g["q"])),
+                 (f"{pre}R", ", ".join(f"{v:.4g}" for v in g["r"])), (f"{pre}Np", g["horizon"])]
+    return cols
+
+
+def results_table(summary: Mapping[str, Any], stats_key: str) -> tuple[list[str], list[list[Any]]]:
+    """Header and rows: the best run per algorithm plus statistics over runs; baseline last."""
+    block = summary[stats_key]
+    rows, header = [], None
+    for alg in summary["algorithms"]:
+        best = summary["best_runs"][alg]
+        s = block["summary"][alg]
+        rs = block.get("ranksum_vs_ibka", {}).get(alg, {})
+        cols = [("algorithm", alg)] + _gain_columns(best["best_controller"])
+        cols += [("best fitness", s["best"])] + _metric_columns(best["metrics"])
+        cols += [("median", s["median"]), ("IQR", s["iqr"]), ("runs", s["n"]),
+                 ("p vs IBKA", rs.get("p_value")), ("A12", rs.get("a12"))]
+        header = header or [c[0] for c in cols]
+        rows.append([c[1] for c in cols])
+    base = summary.get("baseline")
+    if base and header:
+        cols = [("algorithm", "non-optimised")] + _gain_columns(base["controller"])
+        cols += [("best fitness", base["fitness"])] + _metric_columns(base["metrics"])
+        rows.append([c[1] for c in cols] + [None] * (len(header) - len(cols)))
+    return header or [], rows
+
+
+def write_table(root: Path, name: str, header: list[str], rows: list[list[Any]], title: str) -> None:
+    md = [f"# {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    md += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in rows]
+    write_text_atomic(root / "tables" / f"{name}.md", "\n".join(md) + "\n")
+    path = root / "tables" / f"{name}.csv"
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows([["" if v is None else v for v in row] for row in rows])
+
+
+# ---- figures ---------------------------------------------------------------------------------------
+def best_episodes(cfg: ExperimentConfig, summary: Mapping[str, Any]) -> dict[str, EpisodeResult]:
+    """Re-run the non-optimised MPC and each algorithm's best controller (one batch)."""
+    names = ["non-optimised"] + list(summary["algorithms"])
+    ctrls = [baseline_controller(cfg.scenario)] + [
+        Controller.from_dict(summary["best_runs"][a]["best_controller"]) for a in summary["algorithms"]]
+    eps = run_episodes(cfg.scenario, ctrls, plant=cfg.plant, mpc=cfg.mpc, weights=cfg.weights)
+    return dict(zip(names, eps, strict=True))
+
+
+def plot_responses(cfg: ExperimentConfig, episodes: Mapping[str, EpisodeResult], path: Path) -> Path:
+    """Output vs reference, error and fin command per loop (the paper's Figures 3-9 layout)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from auv_mj.report.figures import algorithm_color
+
+    planes = cfg.scenario.planes
+    fig = Figure(figsize=(7.0 * len(planes), 8.0))
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, len(planes), squeeze=False, sharex=True)
+    for j, plane in enumerate(planes):
+        ax_y, ax_e, ax_u = axes[0, j], axes[1, j], axes[2, j]
+        first = next(iter(episodes.values())).loops[plane]
+        ax_y.plot(next(iter(episodes.values())).t, first.reference, "k--", lw=1.2, label="reference")
+        for name, ep in episodes.items():
+            lp = ep.loops[plane]
+            color = "0.45" if name == "non-optimised" else algorithm_color(name)
+            style = ":" if name == "non-optimised" else "-"
+            ax_y.plot(ep.t, lp.output, style, color=color, lw=1.4, label=name)
+            ax_e.plot(ep.t, lp.reference - lp.output, style, color=color, lw=1.2)
+            ax_u.plot(ep.t, [math.degrees(u) for u in lp.command], style, color=color, lw=1.0)
+        unit = first.unit
+        out = "heading psi" if plane == "steering" else "depth z"
+        ax_y.set_ylabel(f"{out} ({unit})")
+        ax_e.set_ylabel(f"error ({unit})")
+        ax_u.set_ylabel("rudder (deg)" if plane == "steering" else "stern planes (deg)")
+        ax_u.set_xlabel("time (s)")
+        for ax in (ax_y, ax_e, ax_u):
+            ax.grid(True, alpha=0.3)
+        if plane == "diving":
+            ax_y.invert_yaxis()  # depth grows downwards
+        ax_y.legend(fontsize=8, loc="best")
+        ax_y.set_title(f"{cfg.name}: {plane} ({cfg.plant.kind} plant, {cfg.scenario.speed:g} m/s)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=150)
+    return path
+
+
+def _figures(root: Path, cfg: ExperimentConfig, runs: list[dict], episodes) -> list[str]:
+    from auv_mj.report.figures import plot_convergence
+
+    out = []
+    for x in ("iterations", "evaluations"):
+        p = plot_convergence(runs, root / "figures" / f"convergence_{x}.png", x=x, band="geomean",
+                             title=f"{cfg.name}: convergence ({cfg.plant.kind} plant)")
+        out.append(str(p))
+    out.append(str(plot_responses(cfg, episodes, root / "figures" / "responses.png")))
+    return out
+
+
+def _recording(root: Path, runs: list[dict], episodes: Mapping[str, EpisodeResult]) -> str | None:
+    try:
+        from auv_mj.record import record_experiment
+    except ImportError:
+        return None
+    return str(record_experiment(root / "recording.rrd", runs, list(episodes.values()),
+                                 names=list(episodes)))
+
+
+# ---- the whole report --------------------------------------------------------------------------------
+def build_report(root: str | Path, cfg: ExperimentConfig | None = None) -> dict[str, Any]:
+    """Rebuild summary, tables, figures, recording and claims of an experiment folder."""
+    root = Path(root)
+    store = ResultStore(root)
+    cfg = cfg or load_experiment_config(root)
+    runs = store.load_runs()
+    if not runs:
+        raise InputError(f"{root}: no finished runs to report")
+    baseline = store.read_json("baseline.json")
+    summary = summarize(runs, baseline)
+    summary["experiment"] = cfg.name
+    summary["plant"] = cfg.plant.kind
+    summary["speed"] = cfg.scenario.speed
+    summary["scenario"] = cfg.scenario.name
+    timing = store.read_json("timing.json")
+    if timing:
+        summary["wall_time_s"] = sum(s["wall_time_s"] for s in timing["sessions"])
+    for key, name, title in (("equal_iterations", "results", "Best of runs and statistics "
+                              "(equal iterations)"), ("equal_evaluations_stats", "equal_evaluations",
+                              f"Statistics at equal evaluations ({summary['equal_evaluations']})")):
+        header, rows = results_table(summary, key)
+        write_table(root, name, header, rows, f"{cfg.name}: {title}")
+    episodes = best_episodes(cfg, summary)
+    outputs = {}
+    if cfg.outputs.figures:
+        outputs["figures"] = _figures(root, cfg, runs, episodes)
+    if cfg.outputs.rerun:
+        outputs["recording"] = _recording(root, runs, episodes)
+    summary["outputs"] = outputs
+    claims = experiment_claims(cfg, summary)
+    summary["claims"] = claims
+    write_text_atomic(root / "claims.md", render_claims([claims]))
+    store.write_json("summary.json", summary)
+    return summary
+
+
+def experiment_dirs(root: str | Path) -> list[Path]:
+    """The experiment folders at ``root``: itself, or its variant sub-folders."""
+    root = Path(root)
+    if (root / "config.yaml").exists():
+        return [root]
+    subs = sorted(p for p in root.iterdir() if (p / "config.yaml").exists()) if root.is_dir() else []
+    if not subs:
+        raise InputError(f"{root}: no experiment results here (no config.yaml in it or its folders)")
+    return subs
+
+
+def build_reports(root: str | Path) -> list[dict[str, Any]]:
+    """Rebuild the report of every experiment under ``root`` and, for several, a combined
+    ``claims.md`` and ``summary.md`` at ``root``."""
+    root = Path(root)
+    dirs = experiment_dirs(root)
+    summaries = [build_report(d) for d in dirs]
+    if len(dirs) > 1 or dirs[0] != root:
+        write_text_atomic(root / "claims.md", render_claims([s["claims"] for s in summaries]))
+        write_text_atomic(root / "summary.md", overview(summaries))
+    return summaries
+
+
+def overview(summaries: Sequence[Mapping[str, Any]]) -> str:
+    """One line per (experiment, algorithm): best and median fitness, and the baseline's."""
+    lines = ["| experiment | plant | speed | algorithm | best | median | IQR | p vs IBKA | "
+             "baseline | wall time (s) |", "|" + "---|" * 10]
+    for s in summaries:
+        block = s["equal_iterations"]
+        base = (s.get("baseline") or {}).get("fitness")
+        for alg in s["algorithms"]:
+            st = block["summary"][alg]
+            p = block.get("ranksum_vs_ibka", {}).get(alg, {}).get("p_value")
+            lines.append(f"| {s['experiment']} | {s['plant']} | {s['speed']:g} | {alg} | "
+                         f"{_fmt(st['best'])} | {_fmt(st['median'])} | {_fmt(st['iqr'])} | "
+                         f"{_fmt(p)} | {_fmt(base)} | {_fmt(s.get('wall_time_s'))} |")
+    return "\n".join(lines) + "\n"
