@@ -21,6 +21,7 @@ import concurrent.futures as cf
 import multiprocessing as mp
 import os
 import queue as queue_mod
+import time
 import uuid
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -106,9 +107,10 @@ def run_local(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn
                 pool.shutdown(wait=False, cancel_futures=True)
                 _terminate(pool)
                 raise
-            pool.shutdown(wait=not broken, cancel_futures=True)
             if broken:
                 _terminate(pool)
+            pool.shutdown(wait=not broken, cancel_futures=True)
+            if broken:
                 restarts += 1
                 if restarts > max_restarts:
                     raise RuntimeError(f"worker processes died {restarts} times; "
@@ -117,7 +119,7 @@ def run_local(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn
 
 
 def _terminate(pool: cf.ProcessPoolExecutor) -> None:
-    for proc in list(getattr(pool, "_processes", {}).values()):
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
         if proc.is_alive():
             proc.terminate()
 
@@ -135,7 +137,7 @@ def run_dask(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn,
              workers: int, scheduler: str | None, poll_s: float = 0.2) -> None:
     """Run on a Dask cluster (``scheduler`` address) or on a local cluster started here."""
     try:
-        from distributed import Client, LocalCluster, Queue, wait
+        from distributed import Client, LocalCluster, Queue
     except ImportError:  # pragma: no cover - declared dependency
         raise InputError("the dask backend needs dask[distributed]") from None
     _single_threaded_children()
@@ -154,13 +156,15 @@ def run_dask(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn,
     try:
         futures = {client.submit(_execute_dask, t, name, key=f"auv-mj-{uuid.uuid4().hex}-{t.key}",
                                  pure=False, retries=2): t for t in tasks}
-        not_done = set(futures)
+        not_done = list(futures)
         while not_done:
-            done, not_done = wait(list(not_done), timeout=poll_s, return_when="FIRST_COMPLETED")
-            not_done = set(not_done)
+            done = [f for f in not_done if f.done()]
+            if not done:
+                time.sleep(poll_s)
+            not_done = [f for f in not_done if not f.done() or f not in done]
             _drain_dask(progress_q, on_progress)
             for fut in done:
-                on_done(futures[fut], fut.result())
+                on_done(futures[fut], fut.result())  # re-raises a run's exception
         _drain_dask(progress_q, on_progress)
     finally:
         client.close()

@@ -27,6 +27,12 @@ class LocatedDict(dict):
         self.line = None
 
 
+class _KeyError(Exception):
+    def __init__(self, line: int, message: str):
+        super().__init__(message)
+        self.line, self.message = line, message
+
+
 class _Loader(yaml.SafeLoader):
     """SafeLoader whose mappings are LocatedDicts and that rejects duplicate keys."""
 
@@ -40,9 +46,9 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode) -> LocatedDict:
         try:
             hash(key)
         except TypeError:
-            raise InputError(f"line {key_node.start_mark.line + 1}: unhashable mapping key") from None
+            raise _KeyError(key_node.start_mark.line + 1, "unhashable mapping key") from None
         if key in out:
-            raise InputError(f"line {key_node.start_mark.line + 1}: duplicate key {key!r}")
+            raise _KeyError(key_node.start_mark.line + 1, f"duplicate key {key!r}")
         out[key] = loader.construct_object(value_node, deep=True)
         out.key_lines[key] = key_node.start_mark.line + 1
     return out
@@ -60,8 +66,8 @@ def load_yaml(path: str | Path) -> Any:
         raise InputError(f"{path}: cannot read: {exc.strerror}") from None
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader derives from SafeLoader
-    except InputError as exc:
-        raise InputError(f"{path}: {exc}") from None
+    except _KeyError as exc:
+        raise InputError(f"{path}:{exc.line}: {exc.message}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark is not None else ""

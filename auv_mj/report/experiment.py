@@ -205,12 +205,11 @@ def _figures(root: Path, cfg: ExperimentConfig, runs: list[dict], episodes) -> l
 
 
 def _recording(root: Path, runs: list[dict], episodes: Mapping[str, EpisodeResult]) -> str | None:
-    try:
-        from auv_mj.record import record_experiment
-    except ImportError:
-        return None
-    return str(record_experiment(root / "recording.rrd", runs, list(episodes.values()),
-                                 names=list(episodes)))
+    from auv_mj.record import record
+
+    path = record(root / "recording.rrd", episodes=list(episodes.values()), runs=runs,
+                  names=list(episodes), recording_id=f"auv_mj:{root.name}")
+    return str(path)
 
 
 # ---- the whole report --------------------------------------------------------------------------------

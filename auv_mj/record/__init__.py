@@ -1,0 +1,245 @@
+"""Rerun recordings (``.rrd``) of closed-loop episodes and of optimiser convergence.
+
+* :func:`record_episodes` writes episodes (3D vehicle in a NED world, time series, metrics, events)
+  and optionally tuning runs into one file with its blueprint; :func:`record_convergence` writes
+  tuning runs (or logs them into an open ``rr.RecordingStream``); :func:`record` does both.
+* :func:`log_episodes` / :func:`log_convergence` log into an open stream, :func:`build_blueprint`
+  makes the matching blueprint, so several sources compose into one recording.
+* :func:`view` opens a file in the Rerun viewer shipped with ``rerun-sdk``;
+  :func:`read_recording` reads a file back with Rerun's own chunk reader (tests, reports).
+
+Entity layouts: :mod:`auv_mj.record.episode` and :mod:`auv_mj.record.convergence`; the user-facing
+description is ``docs/record.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from auv_mj.errors import InputError
+from auv_mj.record.blueprint import build_blueprint
+from auv_mj.record.convergence import ConvergenceLayout, log_convergence
+from auv_mj.record.episode import (
+    EpisodeLayout,
+    display_pose,
+    episode_names,
+    log_episode,
+    log_episodes,
+)
+from auv_mj.record.geometry import VehicleGeometry, vehicle_geometry
+
+__all__ = [
+    "ConvergenceLayout", "EpisodeLayout", "RecordingData", "VehicleGeometry", "ViewerUnavailable",
+    "build_blueprint", "display_pose", "episode_names", "log_convergence", "log_episode",
+    "log_episodes", "read_recording", "record", "record_convergence", "record_episodes",
+    "vehicle_geometry", "view",
+]
+
+APPLICATION_ID = "auv_mj"
+
+
+def _open(path: str | os.PathLike, application_id: str, recording_id: str | None):
+    import rerun as rr
+
+    out = Path(path)
+    if out.is_dir():
+        raise InputError(f"{out}: is a directory; give a .rrd file path")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    rec = rr.RecordingStream(application_id, recording_id=recording_id)
+    rec.save(out)
+    return rec, out
+
+
+def _close(rec) -> None:
+    rec.flush()
+    rec.disconnect()
+
+
+def record(path: str | os.PathLike, *, episodes: Sequence[Any] = (),
+           runs: Sequence[Mapping[str, Any]] = (), names: Sequence[str] | None = None,
+           recording_id: str | None = None, application_id: str = APPLICATION_ID,
+           speed: float | Sequence[float] | None = None, scenarios: Any = None) -> Path:
+    """Write ``episodes`` (``EpisodeResult`` s) and tuning ``runs`` into one ``.rrd`` at ``path``
+    with the blueprint that opens on them; returns the path."""
+    from auv_mj.record.convergence import _validate
+    from auv_mj.record.episode import _as_list
+
+    eps = _as_list(episodes)
+    episode_names(eps, names)  # validate before creating the file
+    if runs:
+        _validate(runs)
+    rec, out = _open(path, application_id, recording_id)
+    try:
+        layouts = log_episodes(rec, eps, names=names, speed=speed, scenarios=scenarios) if eps else []
+        conv = log_convergence(rec, runs) if runs else None
+        rec.send_blueprint(build_blueprint(layouts, conv), make_active=True, make_default=True)
+    except BaseException:
+        _close(rec)
+        out.unlink(missing_ok=True)  # no half-written recording
+        raise
+    _close(rec)
+    return out
+
+
+def record_episodes(path: str | os.PathLike, episodes: Sequence[Any], *,
+                    names: Sequence[str] | None = None, recording_id: str | None = None,
+                    application_id: str = APPLICATION_ID,
+                    speed: float | Sequence[float] | None = None, scenarios: Any = None,
+                    runs: Sequence[Mapping[str, Any]] = ()) -> Path:
+    """Write ``episodes`` (and optionally tuning ``runs``) into one ``.rrd``; returns its path.
+
+    ``names`` (one per episode; default ``<scenario>_<plant>``) become the entity names
+    ``episodes/<name>``. ``speed`` / ``scenarios`` are needed only for linear-plant episodes of
+    non-preset scenarios (their display pose is reconstructed with the scenario's speed).
+    """
+    return record(path, episodes=episodes, runs=runs, names=names, recording_id=recording_id,
+                  application_id=application_id, speed=speed, scenarios=scenarios)
+
+
+def record_convergence(target: Any, runs: Sequence[Mapping[str, Any]], *,
+                       recording_id: str | None = None,
+                       application_id: str = APPLICATION_ID) -> Path | ConvergenceLayout:
+    """Tuning ``runs`` -> a new ``.rrd`` at ``target`` (a path; returns it), or logged into
+    ``target`` when it is an open ``rr.RecordingStream`` (returns the layout for
+    :func:`build_blueprint`, so episodes and convergence compose into one recording)."""
+    import rerun as rr
+
+    if isinstance(target, rr.RecordingStream):
+        return log_convergence(target, runs)
+    return record(target, runs=runs, recording_id=recording_id, application_id=application_id)
+
+
+# ---- reading back --------------------------------------------------------------------------------
+@dataclasses.dataclass
+class RecordingData:
+    """A recording read back: per entity (paths without the leading ``/``) its temporal rows as a
+    ``pyarrow.Table`` (chunks concatenated, sorted by the first index of ``step``, ``iteration``,
+    ``t``) and its static components ``{component: value}``; the blueprint's entity paths."""
+
+    application_id: str
+    recording_id: str
+    temporal: dict[str, Any]
+    static: dict[str, dict[str, Any]]
+    blueprint_entities: list[str]
+
+    @property
+    def entities(self) -> set[str]:
+        return set(self.temporal) | set(self.static)
+
+    def column(self, entity: str, component: str) -> list[Any]:
+        """The values of ``component`` (e.g. ``"Scalars:scalars"``) of ``entity``'s temporal rows."""
+        return self.temporal[entity].column(component).to_pylist()
+
+
+def read_recording(path: str | os.PathLike) -> RecordingData:
+    """Read the first recording of an ``.rrd`` with ``rerun.chunk.RrdReader``."""
+    import pyarrow as pa
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(path))
+    stores = reader.recordings()
+    if not stores:
+        raise InputError(f"{path}: holds no recording")
+    batches: dict[str, list[Any]] = {}
+    static: dict[str, dict[str, Any]] = {}
+    for chunk in reader.stream(store=stores[0]):
+        entity = chunk.entity_path.lstrip("/")
+        rb = chunk.to_record_batch()
+        if chunk.is_static:
+            comps = static.setdefault(entity, {})
+            for name in rb.schema.names:
+                if name != "rerun.controls.RowId":
+                    comps[name] = rb.column(name).to_pylist()[-1]
+        else:
+            batches.setdefault(entity, []).append(pa.Table.from_batches([rb]))
+    temporal = {}
+    for entity, tables in batches.items():
+        table = pa.concat_tables(tables, promote_options="permissive")
+        for key in ("step", "iteration", "t"):
+            if key in table.column_names:
+                table = table.sort_by(key)
+                break
+        temporal[entity] = table
+    bp_entities = []
+    for bp in reader.blueprints():
+        bp_entities += [c.entity_path for c in reader.stream(store=bp)]
+    return RecordingData(stores[0].application_id, stores[0].recording_id, temporal, static,
+                         bp_entities)
+
+
+# ---- viewer --------------------------------------------------------------------------------------
+class ViewerUnavailable(InputError):
+    """The Rerun viewer cannot be opened here (no display, or it failed to start)."""
+
+
+def _has_display() -> bool:
+    if sys.platform.startswith(("win", "darwin")):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _viewer_command() -> list[str]:
+    spec = importlib.util.find_spec("rerun_cli")
+    if spec is not None and spec.origin:
+        exe = Path(spec.origin).parent / ("rerun.exe" if sys.platform.startswith("win") else "rerun")
+        if exe.is_file():
+            return [str(exe)]
+    found = shutil.which("rerun")
+    if found:
+        return [found]
+    return [sys.executable, "-m", "rerun"]
+
+
+def _failure_detail(stderr: str) -> str:
+    """The error lines of the viewer's stderr (ANSI colours removed), else its last line."""
+    lines = [re.sub(r"\x1b\[[0-9;]*m", "", ln).strip() for ln in stderr.splitlines()]
+    lines = [ln for ln in lines if ln]
+    errors = [ln for ln in lines if "error" in ln.lower()]
+    return " | ".join(dict.fromkeys(errors or lines[-1:]))
+
+
+def view(path: str | os.PathLike, *, wait: bool = False, startup_timeout: float = 3.0):
+    """Open the recording at ``path`` in the Rerun viewer shipped with rerun-sdk.
+
+    Returns the viewer process (detached), or its exit code with ``wait=True``. Raises
+    :class:`ViewerUnavailable` (an :class:`InputError`, so the CLI prints one line) when there is
+    no display or the viewer exits within ``startup_timeout`` s with an error.
+    """
+    file = Path(path)
+    if not file.is_file():
+        raise InputError(f"{file}: no such recording")
+    if not _has_display():
+        raise ViewerUnavailable(
+            f"cannot open the Rerun viewer: no display (neither DISPLAY nor WAYLAND_DISPLAY is set). "
+            f"Open {file} on a machine with a display (`rerun {file.name}`), or serve it to a "
+            f"browser with `rerun --web-viewer {file}`")
+    cmd = [*_viewer_command(), str(file)]
+    # the viewer keeps its own handle on the log file; ours is only read during startup
+    with tempfile.TemporaryFile() as log:
+        try:
+            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                    stderr=log, start_new_session=True)
+        except OSError as exc:
+            raise ViewerUnavailable(f"cannot start the Rerun viewer ({cmd[0]}): {exc}") from None
+        deadline = time.monotonic() + startup_timeout
+        while time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        code = proc.poll()
+        if code is not None and code != 0:
+            log.seek(0)
+            detail = _failure_detail(log.read().decode(errors="replace")) or f"exit code {code}"
+            raise ViewerUnavailable(f"the Rerun viewer failed to open {file}: {detail}")
+    if wait:
+        return proc.wait()
+    return proc

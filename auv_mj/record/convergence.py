@@ -1,0 +1,180 @@
+"""Log the convergence of tuning runs into a Rerun recording stream.
+
+``runs`` is a list of ``{"algorithm": str, "run": int, "history": [...]}`` where ``history`` is the
+format of ``auv_mj.optim.OptimizeResult.to_dict()["history"]``: one entry per iteration with
+``nit``, ``best_so_far``, ``nfev_so_far`` and ``population_fitness`` (inf may appear as None).
+
+Entities (``C = convergence``), each on the ``iteration`` sequence (``nit``) and, where a run's
+entries carry it, the ``evaluations`` sequence (``nfev_so_far``):
+
+===========================================  ======================================================
+``C/<algorithm>/run<k>/best_so_far``         ``Scalars``: best fitness so far (finite entries only)
+``C/<algorithm>/run<k>/log10_best_so_far``   ``Scalars``: log10 of it (positive entries only)
+``C/<algorithm>/run<k>/population``          ``Scalars``, one instance per finite member fitness
+                                             (drawn as points)
+``C/<algorithm>/mean_best_so_far``           ``Scalars`` on ``iteration`` only: mean over the runs
+                                             of their best so far (a finished run keeps its final
+                                             value), where every run has a finite value
+``C/summary``                                static ``TextDocument``: final best per run
+===========================================  ======================================================
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import rerun as rr
+
+from auv_mj.errors import InputError
+from auv_mj.record.episode import PALETTE, _fmt, _shade, safe_name
+
+ROOT = "convergence"
+
+
+@dataclasses.dataclass(frozen=True)
+class RunLayout:
+    algorithm: str  # entity name of the algorithm
+    run: int
+    path: str  # e.g. "convergence/ibka/run0"
+    has_population: bool
+    has_log10: bool
+    color: tuple[int, int, int]
+
+
+@dataclasses.dataclass(frozen=True)
+class ConvergenceLayout:
+    """What was logged for a set of tuning runs (the blueprint is built from this)."""
+
+    root: str
+    runs: tuple[RunLayout, ...]
+    algorithms: tuple[str, ...]
+    means: tuple[str, ...]  # entity paths of the per-algorithm means
+
+    def colors(self) -> dict[str, tuple[int, int, int]]:
+        return {a: PALETTE[i % len(PALETTE)] for i, a in enumerate(self.algorithms)}
+
+
+def _number(value: Any) -> float:
+    """A float from a history value; None (a JSON inf) -> inf."""
+    if value is None:
+        return math.inf
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"expected a number or None, got {value!r}") from None
+
+
+def _validate(runs: Sequence[Mapping[str, Any]]) -> list[tuple[str, int, list[Mapping[str, Any]]]]:
+    if isinstance(runs, Mapping):
+        runs = [runs]
+    out = []
+    seen = set()
+    for i, r in enumerate(runs):
+        if not isinstance(r, Mapping) or "history" not in r:
+            raise InputError(f"runs[{i}]: expected a mapping with 'algorithm', 'run' and 'history'")
+        alg = safe_name(str(r.get("algorithm", r.get("method", "algorithm"))))
+        try:
+            run = int(r.get("run", 0))
+        except (TypeError, ValueError):
+            raise InputError(f"runs[{i}].run: expected an integer, got {r.get('run')!r}") from None
+        if (alg, run) in seen:
+            raise InputError(f"runs[{i}]: algorithm {alg!r} run {run} appears twice")
+        seen.add((alg, run))
+        history = r["history"]
+        if not isinstance(history, Sequence) or any(not isinstance(h, Mapping) for h in history):
+            raise InputError(f"runs[{i}].history: expected a list of mappings")
+        for j, h in enumerate(history):
+            if "nit" not in h or "best_so_far" not in h:
+                raise InputError(f"runs[{i}].history[{j}]: needs 'nit' and 'best_so_far'")
+        out.append((alg, run, list(history)))
+    return out
+
+
+def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], *,
+                    root: str = ROOT) -> ConvergenceLayout:
+    """Log ``runs`` into ``rec`` (layout in the module docstring)."""
+    runs_v = _validate(runs)
+    algorithms = tuple(dict.fromkeys(a for a, _, _ in runs_v))
+    colors = {a: PALETTE[i % len(PALETTE)] for i, a in enumerate(algorithms)}
+    layouts = []
+    curves: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {a: [] for a in algorithms}
+    summary = ["# Convergence", "", "| algorithm | run | iterations | evaluations | final best |",
+               "|---|---|---|---|---|"]
+    for j, (alg, run, history) in enumerate(runs_v):
+        path = f"{root}/{alg}/run{run}"
+        n_runs_alg = sum(1 for a, _, _ in runs_v if a == alg)
+        k_in_alg = sum(1 for a, _, _ in runs_v[:j] if a == alg)
+        color = _shade(colors[alg], 0.45 * k_in_alg / max(n_runs_alg, 1))
+        nit = np.array([int(h["nit"]) for h in history], dtype=np.int64)
+        best = np.array([_number(h["best_so_far"]) for h in history])
+        has_nfev = bool(history) and all(h.get("nfev_so_far") is not None for h in history)
+        nfev = (np.array([int(h["nfev_so_far"]) for h in history], dtype=np.int64)
+                if has_nfev else None)
+
+        def idx(mask: np.ndarray, nit: np.ndarray = nit,
+                nfev: np.ndarray | None = nfev) -> list[rr.TimeColumn]:
+            cols = [rr.TimeColumn("iteration", sequence=nit[mask])]
+            if nfev is not None:
+                cols.append(rr.TimeColumn("evaluations", sequence=nfev[mask]))
+            return cols
+
+        ok = np.isfinite(best)
+        if ok.any():
+            rec.send_columns(f"{path}/best_so_far", indexes=idx(ok),
+                             columns=rr.Scalars.columns(scalars=best[ok]))
+            rec.log(f"{path}/best_so_far", rr.SeriesLines(
+                names=f"{alg} run {run}: best so far", colors=[color], widths=2.0), static=True)
+        positive = ok & (best > 0)
+        if positive.any():
+            rec.send_columns(f"{path}/log10_best_so_far", indexes=idx(positive),
+                             columns=rr.Scalars.columns(scalars=np.log10(best[positive])))
+            rec.log(f"{path}/log10_best_so_far", rr.SeriesLines(
+                names=f"{alg} run {run}: log10 best so far", colors=[color], widths=2.0),
+                static=True)
+        pops = [np.array([_number(v) for v in (h.get("population_fitness") or [])])
+                for h in history]
+        pops = [p[np.isfinite(p)] for p in pops]
+        has_pop = np.array([len(p) > 0 for p in pops])
+        if has_pop.any():
+            values = np.concatenate([p for p in pops if len(p)])
+            lengths = [len(p) for p in pops if len(p)]
+            rec.send_columns(f"{path}/population", indexes=idx(has_pop),
+                             columns=rr.Scalars.columns(scalars=values).partition(lengths))
+            rec.log(f"{path}/population", rr.SeriesPoints(
+                names=f"{alg} run {run}: population", colors=[_shade(color, 0.4)],
+                marker_sizes=1.5), static=True)
+        layouts.append(RunLayout(alg, run, path, bool(has_pop.any()), bool(positive.any()), color))
+        curves[alg].append((nit, best))
+        final = best[-1] if len(best) else math.inf
+        summary.append(f"| {alg} | {run} | {int(nit[-1]) if len(nit) else 0} | "
+                       f"{int(nfev[-1]) if nfev is not None and len(nfev) else '-'} | "
+                       f"{_fmt(final)} |")
+
+    means = []
+    for alg in algorithms:
+        grid = np.unique(np.concatenate([c[0] for c in curves[alg]])) if curves[alg] else np.array([])
+        if len(grid) == 0:
+            continue
+        stack = np.full((len(curves[alg]), len(grid)), math.inf)
+        for r, (nit, best) in enumerate(curves[alg]):
+            order = np.argsort(nit, kind="stable")
+            nit_s, best_s = nit[order], best[order]
+            pos = np.searchsorted(nit_s, grid, side="right") - 1  # last entry with nit <= grid
+            have = pos >= 0
+            stack[r, have] = best_s[pos[have]]
+        ok = np.all(np.isfinite(stack), axis=0)
+        if not ok.any():
+            continue
+        path = f"{root}/{alg}/mean_best_so_far"
+        rec.send_columns(path, indexes=[rr.TimeColumn("iteration", sequence=grid[ok])],
+                         columns=rr.Scalars.columns(scalars=stack[:, ok].mean(axis=0)))
+        rec.log(path, rr.SeriesLines(names=f"{alg}: mean best so far ({len(curves[alg])} runs)",
+                                     colors=[colors[alg]], widths=3.0), static=True)
+        means.append(path)
+    rec.log(f"{root}/summary", rr.TextDocument("\n".join(summary), media_type=rr.MediaType.MARKDOWN),
+            static=True)
+    return ConvergenceLayout(root, tuple(layouts), algorithms, tuple(means))

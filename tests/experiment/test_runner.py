@@ -1,0 +1,166 @@
+"""The experiment runner: determinism across backends, resume, interruption, worker death."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from auv_mj.errors import InputError
+from auv_mj.experiment.config import load_config
+from auv_mj.experiment.runner import run_budget, run_experiment
+from auv_mj.experiment.store import ResultStore
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _records(root: Path) -> dict[str, dict]:
+    """Run records without wall times (everything else must be identical)."""
+    out = {}
+    for path in sorted((root / "runs").glob("*/run_*.json")):
+        rec = json.loads(path.read_text())
+        rec.pop("wall_time_s")
+        out[str(path.relative_to(root))] = rec
+    return out
+
+
+def test_serial_run_writes_every_run_with_its_budget(tiny_config, tmp_path):
+    (cfg,) = load_config(tiny_config)
+    out = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False, report=False)
+    recs = _records(out)
+    assert len(recs) == 6
+    for rec in recs.values():
+        assert rec["nfev"] == run_budget(cfg, rec["algorithm"])
+        assert rec["best_fitness"] == min(h["best_so_far"] for h in rec["history"])
+        assert set(rec["best_controller"]) == {"steering"}
+        assert 5 <= rec["best_controller"]["steering"]["horizon"] <= 30
+    seeds = {(r["algorithm"], r["run"]): r["seed"] for r in recs.values()}
+    assert seeds[("ibka", 0)] == seeds[("pso", 0)] != seeds[("ibka", 1)]  # paired across algorithms
+    assert (out / "baseline.json").exists() and (out / "config.yaml").exists()
+
+
+@pytest.mark.slow
+def test_results_identical_whatever_the_backend_and_workers(tiny_config, tmp_path):
+    (cfg,) = load_config(tiny_config)
+    serial = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False, report=False)
+    local = run_experiment(cfg, tmp_path / "local", backend="local", workers=2, progress=False,
+                           report=False)
+    dask = run_experiment(cfg, tmp_path / "dask", backend="dask", workers=2, progress=False,
+                          report=False)
+    ref = _records(serial)
+    assert _records(local) == ref
+    assert _records(dask) == ref
+
+
+def test_resume_finishes_exactly_the_missing_runs(tiny_config, tmp_path):
+    (cfg,) = load_config(tiny_config)
+    full = run_experiment(cfg, tmp_path / "full", backend="serial", progress=False, report=False)
+    part = tmp_path / "part"
+    run_experiment(cfg, part, backend="serial", runs=1, progress=False, report=False)
+    assert len(_records(part)) == 2
+    with pytest.raises(InputError, match="--resume"):
+        run_experiment(cfg, part, backend="serial", progress=False, report=False)
+    # a partial (crashed) temporary file does not count as a run
+    (part / "runs" / "pso" / ".run_002.json.123.tmp").write_text("{")
+    run_experiment(cfg, part, backend="serial", resume=True, progress=False, report=False)
+    assert _records(part) == _records(full)
+
+
+def test_resume_refuses_a_different_config(tiny_config, tmp_path):
+    (cfg,) = load_config(tiny_config)
+    out = tmp_path / "o"
+    run_experiment(cfg, out, backend="serial", runs=1, progress=False, report=False)
+    tiny_config.write_text(tiny_config.read_text().replace("seed: 7", "seed: 8"))
+    (other,) = load_config(tiny_config)
+    with pytest.raises(InputError, match="different config"):
+        run_experiment(other, out, backend="serial", resume=True, progress=False, report=False)
+
+
+@pytest.mark.slow
+def test_a_worker_that_dies_does_not_lose_the_experiment(tiny_config, tmp_path):
+    """Kill a pool worker mid-run: the pool is rebuilt and the results equal a serial run."""
+    import multiprocessing as mp
+
+    (cfg,) = load_config(tiny_config)
+    serial = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False, report=False)
+    killed = []
+
+    def killer():
+        deadline = time.time() + 60
+        while time.time() < deadline and not killed:
+            for child in mp.active_children():
+                if "SpawnProcess" in child.name and child.is_alive():
+                    time.sleep(0.8)  # let it start a run
+                    os.kill(child.pid, signal.SIGKILL)
+                    killed.append(child.pid)
+                    return
+            time.sleep(0.05)
+
+    thread = threading.Thread(target=killer, daemon=True)
+    thread.start()
+    out = run_experiment(cfg, tmp_path / "local", backend="local", workers=2, progress=False,
+                         report=False)
+    thread.join(5)
+    assert killed, "no worker was killed"
+    assert _records(out) == _records(serial)
+
+
+@pytest.mark.slow
+def test_interrupted_cli_run_resumes_to_the_same_results(tmp_path):
+    cfg = tmp_path / "int.yaml"
+    from .conftest import TINY
+
+    cfg.write_text(TINY.replace("runs: 3", "runs: 8").replace("iterations: 2", "iterations: 4"))
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    cmd = [sys.executable, "-m", "auv_mj.cli", "run", str(cfg), "--out", str(out), "--workers", "1",
+           "--no-progress"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(out.glob("runs/*/run_*.json"))) < 2:
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
+    assert proc.returncode != 0
+    done = len(list(out.glob("runs/*/run_*.json")))
+    assert 2 <= done < 16, done
+    res = subprocess.run(cmd + ["--resume"], cwd=ROOT, env=env, capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stderr
+    ref = tmp_path / "ref"
+    (config,) = load_config(cfg)
+    run_experiment(config, ref, backend="serial", progress=False, report=False)
+    assert _records(out) == _records(ref)
+    assert (out / "claims.md").exists()
+
+
+def test_report_rebuilds_from_run_files(tiny_config, tmp_path, cli):
+    (cfg,) = load_config(tiny_config)
+    out = run_experiment(cfg, tmp_path / "o", backend="serial", progress=False)
+    table = (out / "tables" / "results.md").read_text()
+    (out / "tables" / "results.md").unlink()
+    (out / "summary.json").unlink()
+    res = cli("report", str(out))
+    assert res.returncode == 0, res.stderr
+    assert (out / "tables" / "results.md").read_text() == table
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["algorithms"] == ["ibka", "pso"]
+    assert summary["equal_evaluations"] == min(run_budget(cfg, a) for a in ("ibka", "pso"))
+    assert "ranksum_vs_ibka" in summary["equal_iterations"]
+    res = cli("report", str(tmp_path / "nothing"))
+    assert res.returncode == 2
+
+
+def test_store_writes_atomically(tmp_path):
+    store = ResultStore(tmp_path)
+    store.save_run({"algorithm": "x", "run": 0, "value": float("inf")})
+    (path,) = list(tmp_path.glob("runs/x/*.json"))
+    assert json.loads(path.read_text())["value"] is None
+    assert not list(tmp_path.glob("runs/x/.*"))
