@@ -487,8 +487,9 @@ def test_inaccurate_solution_accepted_or_not():
     a, b = steering()
     for accept, fallbacks in ((True, 0), (False, 1)):
         mpc = MPC(
-            a, b, [1, 1, 1], 1.0, 3, u_min=-LIM, u_max=LIM, accept_inaccurate=accept, refine=False
-        )
+            a, b, [1, 1, 1], 1.0, 3, u_min=-LIM, u_max=LIM, accept_inaccurate=accept, refine=False,
+            shortcut=False,  # x = 0 is unconstrained: without this OSQP would not be called
+        )  # fmt: skip
         mpc._solver.solve = lambda raise_error=None: _fake_result(
             osqp.SolverStatus.OSQP_SOLVED_INACCURATE, np.array([0.1, 0.0, 0.0]), np.zeros(3)
         )

@@ -103,14 +103,7 @@ def build_mpc(model: LinearModel, gains, options: MPCOptions, plane: str) -> MPC
                du_max=options.du_max_rad,
                x_min=None if bounds is None else bounds[0],
                x_max=None if bounds is None else bounds[1],
-               settings=options.osqp, **_shortcut_kw(options))
-
-
-def _shortcut_kw(options: MPCOptions) -> dict[str, Any]:
-    import inspect
-
-    return ({"shortcut": options.shortcut}
-            if "shortcut" in inspect.signature(MPC.__init__).parameters else {})
+               settings=options.osqp, shortcut=options.shortcut)
 
 
 DEFAULT_PLANT = PlantOptions()

@@ -19,6 +19,14 @@ i.e. OSQP's objective equals J minus a constant (J itself, not a scaled copy). C
 5. ``S >= 0``.
 
 Only q, the first-move box and the soft-bound right-hand sides change from step to step.
+
+Per-step maps. The controller keeps one vector ``v = [x_k; u_{k-1}; Xref]`` (nx + nu + Np*nx) and
+everything a step needs is an affine function of it, precomputed here:
+
+* ``data @ v + data_offset`` gives q's input block and the soft-bound right-hand sides (OSQP path);
+* :func:`build_shortcut`: ``check @ v`` gives the *unconstrained* minimiser ``U* = -(P_UU)^-1 q_U``
+  (first Np*nu rows) followed by every constraint of the QP evaluated at ``(U*, S = 0)`` as one-sided
+  rows ``row <= bound``. If all rows hold, ``(U*, 0)`` is the QP's solution (see that function).
 """
 
 from __future__ import annotations
@@ -27,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CondensedQP", "RowBlock", "build_condensed_qp"]
+__all__ = ["CondensedQP", "RowBlock", "Shortcut", "build_condensed_qp", "build_shortcut"]
 
 
 @dataclass(frozen=True)
@@ -41,12 +49,18 @@ class RowBlock:
 
 @dataclass(frozen=True)
 class _SoftRows:
-    """Rows of one side of the soft state bounds: rhs = bound - F_rows x_k."""
+    """Rows of one side of the soft state bounds: rhs = bound - F_rows x_k.
+
+    ``data_rows`` are the rows of :attr:`CondensedQP.data` that give the rhs; ``g_rows`` the
+    matching rows of G (predicted state = F_rows x_k + g_rows U).
+    """
 
     rows: slice
     f_rows: np.ndarray
+    g_rows: np.ndarray
     bound: np.ndarray
     upper: bool
+    data_rows: slice
 
 
 @dataclass
@@ -54,7 +68,9 @@ class CondensedQP:
     """Matrices and per-step vector updates of the condensed MPC QP (see the module docstring).
 
     ``P`` (dense, symmetric) and ``C`` (dense) are fixed; :meth:`vectors` fills ``q``, ``l``, ``u``
-    in place for a measured state and reference.
+    in place for a measured state and reference. ``data`` (rows, nx + nu + Np*nx) and
+    ``data_offset`` map ``v = [x_k; u_{k-1}; Xref]`` to q's input block (first ``n_u`` rows) and
+    the soft-bound right-hand sides (``soft[i].data_rows``).
     """
 
     P: np.ndarray
@@ -71,6 +87,15 @@ class CondensedQP:
     soft: list[_SoftRows]
     nu: int
     bounds_vary: bool  # l, u depend on x_k (soft bounds) or on u_{k-1} (rate bounds)
+    nx: int
+    horizon: int
+    data: np.ndarray
+    data_offset: np.ndarray
+
+    @property
+    def n_v(self) -> int:
+        """Length of ``v = [x_k; u_{k-1}; Xref]``."""
+        return self.nx + self.nu + self.horizon * self.nx
 
     def vectors(
         self, x: np.ndarray, ref: np.ndarray, first_low: np.ndarray, first_up: np.ndarray
@@ -106,8 +131,9 @@ def build_condensed_qp(
     nu = r_diag.size
     n = G.shape[1] // nu
     gtq = G.T * np.tile(q_diag, n)  # (n*nu, n*nx)
-    hess = gtq @ G + np.diag(np.tile(r_diag, n))
+    hess = gtq @ G
     hess = 0.5 * (hess + hess.T)
+    hess.flat[:: hess.shape[0] + 1] += np.tile(r_diag, n)
 
     lo = np.isfinite(x_min) if x_min is not None else np.zeros(nx, bool)
     hi = np.isfinite(x_max) if x_max is not None else np.zeros(nx, bool)
@@ -115,64 +141,169 @@ def build_condensed_qp(
     ns = comps.size
     n_u, n_s = n * nu, n * ns
     nz = n_u + n_s
+    nv = nx + nu + n * nx
 
     P = np.zeros((nz, nz))
     P[:n_u, :n_u] = 2.0 * hess
-    P[n_u:, n_u:] = 2.0 * soft_weight_quad * np.eye(n_s)
+    if n_s:
+        P.flat[n_u * (nz + 1) :: nz + 1] = 2.0 * soft_weight_quad
     q = np.zeros(nz)
     q[n_u:] = soft_weight
+    lin_x = 2.0 * (gtq @ F)
+    lin_ref = 2.0 * gtq
 
-    mats: list[np.ndarray] = []
-    lows: list[np.ndarray] = []
-    ups: list[np.ndarray] = []
+    # rows: input box, rate differences, soft upper, soft lower, slack >= 0
+    n_rate = (n - 1) * nu if du_max is not None and n > 1 else 0
+    sides = [
+        (True, np.flatnonzero(hi), x_max),
+        (False, np.flatnonzero(lo), x_min),
+    ]
+    sides = [(up, sel, bnd) for up, sel, bnd in sides if sel.size and bnd is not None]
+    m = n_u + n_rate + sum(n * sel.size for _, sel, _ in sides) + n_s
+    C = np.zeros((m, nz))
+    low = np.empty(m)
+    upp = np.empty(m)
     blocks: list[RowBlock] = []
+    C[:n_u, :n_u] = np.eye(n_u)
+    low[:n_u] = np.tile(u_min, n)
+    upp[:n_u] = np.tile(u_max, n)
+    blocks.append(RowBlock(0, n, nu))
+    row = n_u
+    if n_rate:
+        idx = np.arange(n_rate)
+        C[row + idx, idx + nu] = 1.0
+        C[row + idx, idx] = -1.0
+        low[row : row + n_rate] = np.tile(-du_max, n - 1)
+        upp[row : row + n_rate] = np.tile(du_max, n - 1)
+        blocks.append(RowBlock(row, n - 1, nu))
+        row += n_rate
 
-    def add(mat: np.ndarray, low: np.ndarray, up: np.ndarray, steps: int, width: int) -> slice:
-        first = sum(m.shape[0] for m in mats)
-        mats.append(mat)
-        lows.append(low)
-        ups.append(up)
-        blocks.append(RowBlock(first, steps, width))
-        return slice(first, first + mat.shape[0])
-
-    eye_u = np.eye(n_u, nz)
-    add(eye_u, np.tile(u_min, n), np.tile(u_max, n), n, nu)
-    if du_max is not None and n > 1:
-        add(eye_u[nu:] - eye_u[:-nu], np.tile(-du_max, n - 1), np.tile(du_max, n - 1), n - 1, nu)
-
+    n_data = n_u + sum(n * sel.size for _, sel, _ in sides)
+    data = np.zeros((n_data, nv))
+    data[:n_u, :nx] = lin_x
+    data[:n_u, nx + nu :] = -lin_ref
+    offset = np.zeros(n_data)
+    drow = n_u
     soft: list[_SoftRows] = []
-    for upper, mask, bound in ((True, hi, x_max), (False, lo, x_min)):
-        sel = np.flatnonzero(mask)
-        if sel.size == 0 or bound is None:
-            continue
+    for upper, sel, bound in sides:
         pos = np.searchsorted(comps, sel)  # slack index of each selected component
         srow = (np.arange(n)[:, None] * ns + pos[None, :]).ravel()
         xrow = (np.arange(n)[:, None] * nx + sel[None, :]).ravel()
-        mat = np.zeros((xrow.size, nz))
-        mat[:, :n_u] = G[xrow]
-        mat[np.arange(xrow.size), n_u + srow] = -1.0 if upper else 1.0
-        inf = np.full(xrow.size, np.inf)
-        rows = add(mat, -inf, inf, n, sel.size)
-        soft.append(_SoftRows(rows, F[xrow].copy(), np.tile(bound[sel], n), upper))
+        k = xrow.size
+        g_rows = G[xrow]
+        C[row : row + k, :n_u] = g_rows
+        C[row + np.arange(k), n_u + srow] = -1.0 if upper else 1.0
+        low[row : row + k] = -np.inf
+        upp[row : row + k] = np.inf
+        blocks.append(RowBlock(row, n, sel.size))
+        f_rows = F[xrow]
+        btile = np.tile(bound[sel], n)
+        data[drow : drow + k, :nx] = -f_rows
+        offset[drow : drow + k] = btile
+        soft.append(
+            _SoftRows(slice(row, row + k), f_rows, g_rows, btile, upper, slice(drow, drow + k))
+        )
+        row += k
+        drow += k
     if ns:
-        slack = np.zeros((n_s, nz))
-        slack[:, n_u:] = np.eye(n_s)
-        add(slack, np.zeros(n_s), np.full(n_s, np.inf), n, ns)
+        C[row + np.arange(n_s), n_u + np.arange(n_s)] = 1.0
+        low[row:] = 0.0
+        upp[row:] = np.inf
+        blocks.append(RowBlock(row, n, ns))
 
     var_blocks = [RowBlock(0, n, nu)] + ([RowBlock(n_u, n, ns)] if ns else [])
     return CondensedQP(
         P=P,
-        C=np.vstack(mats),
+        C=C,
         q=q,
-        l=np.concatenate(lows),
-        u=np.concatenate(ups),
+        l=low,
+        u=upp,
         n_u=n_u,
         n_s=n_s,
         var_blocks=var_blocks,
         row_blocks=blocks,
-        lin_x=2.0 * (gtq @ F),
-        lin_ref=2.0 * gtq,
+        lin_x=lin_x,
+        lin_ref=lin_ref,
         soft=soft,
         nu=nu,
         bounds_vary=du_max is not None or bool(soft),
+        nx=nx,
+        horizon=n,
+        data=data,
+        data_offset=offset,
     )
+
+
+@dataclass(frozen=True)
+class Shortcut:
+    """The unconstrained minimiser and the constraint checks as one matrix on ``v``.
+
+    ``check @ v`` (rows, n_v): the first ``n_u`` rows are ``U* = -(P_UU)^-1 q_U`` (the plan), and
+    every row must satisfy ``(check @ v)[i] <= bound[i]`` for ``(U*, S = 0)`` to be feasible.
+    ``bound_free`` is ``bound`` with the first-move rate rows disabled (no previous input known).
+    The caller must make sure ``v`` is finite (a NaN fails every row, but an infinity may not).
+    """
+
+    check: np.ndarray
+    bound: np.ndarray
+    bound_free: np.ndarray
+    n_u: int
+
+
+def build_shortcut(
+    qp: CondensedQP,
+    h_inv: np.ndarray,
+    u_min: np.ndarray,
+    u_max: np.ndarray,
+    du_max: np.ndarray | None,
+) -> Shortcut:
+    """Rows of the exact unconstrained shortcut, for ``h_inv = (P_UU)^-1`` (n_u, n_u).
+
+    Why it is exact: at ``z = (U*, 0)`` with multipliers ``y = 0`` on every row except ``S >= 0``,
+    where ``y = -rho1 <= 0``, stationarity holds (``P_UU U* + q_U = 0`` and ``rho1 + y_S = 0``) and
+    the multipliers have the signs of an active lower bound; if ``(U*, 0)`` is also feasible (all
+    rows here hold) it is a KKT point of the convex QP, hence its unique solution (P > 0).
+    """
+    nx, nu, n, n_u = qp.nx, qp.nu, qp.horizon, qp.n_u
+    K = -(h_inv @ qp.data[:n_u])  # (n_u, n_v): U* = K v
+    mats = [K]
+    bounds = [np.tile(u_max, n)]
+    free_rows: list[np.ndarray] = []  # row offsets of the first-move rate rows
+    count = n_u
+
+    def add(mat: np.ndarray, bnd: np.ndarray, first_move: bool = False) -> None:
+        nonlocal count
+        keep = np.isfinite(bnd)
+        if not keep.any():
+            return
+        mats.append(mat[keep])
+        bounds.append(bnd[keep])
+        if first_move:
+            free_rows.append(np.arange(count, count + int(keep.sum())))
+        count += int(keep.sum())
+
+    low = -np.tile(u_min, n)
+    add(-K, low)
+    if du_max is not None:
+        if n > 1:
+            diff = K[nu:] - K[:-nu]
+            du = np.tile(du_max, n - 1)
+            add(diff, du)
+            add(-diff, du)
+        first = K[:nu].copy()
+        first[:, nx : nx + nu] -= np.eye(nu)  # u_k - u_{k-1}
+        add(first, du_max, True)
+        add(-first, du_max, True)
+    for side in qp.soft:
+        pred = side.g_rows @ K
+        pred[:, :nx] += side.f_rows  # predicted bounded states = F_c x + G_c U*
+        if side.upper:
+            add(pred, side.bound)
+        else:
+            add(-pred, -side.bound)
+    check = np.ascontiguousarray(np.vstack(mats))
+    bound = np.concatenate(bounds)
+    bound_free = bound.copy()
+    for rows in free_rows:
+        bound_free[rows] = np.inf
+    return Shortcut(check=check, bound=bound, bound_free=bound_free, n_u=n_u)

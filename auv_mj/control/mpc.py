@@ -15,6 +15,15 @@ units and radians inside the MPC). States are eliminated (:mod:`auv_mj.control.c
 QP has Np*nu (+ slack) variables; its Hessian and constraint matrix are fixed, and each step only
 updates the linear term (and, with rate or state bounds, the bounds) of one OSQP workspace.
 
+The QP is solved by OSQP, with one exact shortcut: when no constraint binds. The unconstrained
+minimiser ``U* = -(P_UU)^-1 q_U`` is a precomputed linear map of ``(x_k, u_{k-1}, Xref)``, and so
+are all the constraints evaluated at it (:func:`auv_mj.control.condensed.build_shortcut`). Each
+step evaluates that map first (one matrix-vector product); if ``(U*, S = 0)`` satisfies every
+constraint (input box, rate bounds from ``u_{k-1}``, soft state bounds with zero slack) it *is*
+the QP's solution (a KKT point of a strictly convex QP), and OSQP is not called (``n_shortcut``).
+Otherwise OSQP solves the QP as usual, warm-started from the last solution whichever path gave it.
+``shortcut=False`` calls OSQP on every step.
+
 Accuracy: every OSQP iterate is refined to the exact solution of the QP on its active set, and the
 result is used only if it passes a KKT (optimality) certificate (:mod:`auv_mj.control.refine`).
 A certified iterate is used even if OSQP stopped early (``maximum iterations reached``: counted in
@@ -25,7 +34,14 @@ usable solution (status other than ``solved``/``solved inaccurate`` and no certi
 non-finite iterate, exception) or the measured state / reference is not finite, the controller
 applies a *safe input*: the next input of the last successful plan while that plan lasts (Np
 steps), else the previously applied input, else zero, always clamped to the input and rate bounds.
-Each such step is counted in ``n_fallbacks``. Shape errors in the arguments are programming errors and raise ``ValueError``.
+Each such step is counted in ``n_fallbacks``. Shape errors in the arguments are programming errors
+and raise ``ValueError``.
+
+Cost: the per-step data live in one preallocated vector ``v = [x_k; u_{k-1}; Xref]``; a step copies
+x and the preview into it and, on the shortcut path, does one matrix-vector product and one
+comparison (a few microseconds). OSQP is driven through its extension object (no per-call
+wrapper overhead), and the refiner is set up on the first step that needs it. Measurements:
+docs/mpc.md.
 """
 
 from __future__ import annotations
@@ -38,9 +54,10 @@ from typing import Any
 
 import numpy as np
 import osqp
+import scipy.linalg as sla
 import scipy.sparse as sp
 
-from auv_mj.control.condensed import RowBlock, build_condensed_qp
+from auv_mj.control.condensed import RowBlock, build_condensed_qp, build_shortcut
 from auv_mj.control.prediction import get_prediction
 from auv_mj.control.refine import ActiveSetRefiner
 
@@ -49,6 +66,7 @@ __all__ = [
     "DEFAULT_SOFT_WEIGHT",
     "DEFAULT_SOFT_WEIGHT_QUAD",
     "MPC",
+    "SHORTCUT_STATUS",
     "WarmStart",
 ]
 
@@ -74,6 +92,11 @@ DEFAULT_SOFT_WEIGHT_QUAD = 1e5
 
 _SOLVED = osqp.SolverStatus.OSQP_SOLVED
 _INACCURATE = osqp.SolverStatus.OSQP_SOLVED_INACCURATE
+#: ``last_status`` of a step answered by the exact unconstrained shortcut.
+SHORTCUT_STATUS = "solved (shortcut)"
+_OSQP_INFTY = 1e30  # OSQP's infinity; the wrapper clamps bounds to it, we do it once
+_now = time.perf_counter
+_INF = float("inf")
 
 ArrayLike = float | Sequence[float] | np.ndarray
 
@@ -133,6 +156,129 @@ def _shift(v: np.ndarray, blocks: list[RowBlock]) -> np.ndarray:
     return out
 
 
+def _spd_inverse(mat: np.ndarray) -> np.ndarray | None:
+    """Inverse of a symmetric positive-definite matrix by Cholesky, or None if it is not one."""
+    try:
+        factor = sla.cho_factor(mat, lower=True, check_finite=False)
+    except np.linalg.LinAlgError:
+        return None
+    inv = sla.cho_solve(factor, np.eye(mat.shape[0]), check_finite=False)
+    inv = 0.5 * (inv + inv.T)
+    return inv if np.isfinite(inv).all() else None
+
+
+def _csc_parts(dense: np.ndarray, itype: type = np.int32) -> tuple[np.ndarray, ...]:
+    """CSC arrays (data, row indices, column pointers) of the non-zeros of a dense matrix."""
+    cols, rows = np.nonzero(dense.T)  # column-major order: sorted by column, then row
+    indptr = np.zeros(dense.shape[1] + 1, dtype=itype)
+    np.cumsum(np.bincount(cols, minlength=dense.shape[1]), out=indptr[1:])
+    return dense[rows, cols], rows.astype(itype), indptr
+
+
+class _CscView:
+    """The attributes of a scipy CSC matrix that OSQP's extension reads (shape, data, ...)."""
+
+    def __init__(self, dense: np.ndarray, itype: type) -> None:
+        self.shape = dense.shape
+        self.data, self.indices, self.indptr = _csc_parts(dense, itype)
+        self.nnz = self.data.size
+
+
+#: Settings the osqp wrapper translates rather than passes through (then its setup is used).
+_WRAPPER_ONLY_SETTINGS = frozenset({"polish", "warm_start", "solver_type", "cg_preconditioner"})
+
+
+class _Result:
+    """What :meth:`_OsqpSession.solve` returns: the fields of ``osqp.OSQP.solve``'s result used
+    here (``x``, ``y``, ``info.status``, ``info.status_val``, ``info.iter``)."""
+
+    __slots__ = ("info", "x", "y")
+
+    def __init__(self, x: np.ndarray, y: np.ndarray, info: Any) -> None:
+        self.x, self.y, self.info = x, y, info
+
+
+class _OsqpSession:
+    """An OSQP 1.x workspace driven with the least Python per call.
+
+    ``osqp.OSQP.setup`` spends 130-180 us in Python (sparse-format checks and conversions) around
+    a 5-40 us C setup, and ``update``/``solve`` 5-10 us per call (bound clamping, a namespace of
+    every info field). The extension object behind the wrapper takes the same calls directly, so
+    it is used when this osqp build has it (``direct``); otherwise the public wrapper API is used.
+    Bounds passed here must already be clamped to OSQP's infinity (1e30).
+    """
+
+    def __init__(
+        self,
+        P_upper: np.ndarray,
+        q: np.ndarray,
+        C: np.ndarray,
+        low: np.ndarray,
+        up: np.ndarray,
+        settings: Mapping[str, Any],
+    ) -> None:
+        wrapper = osqp.OSQP(algebra="builtin")  # skips probing for the mkl/cuda builds
+        self.wrapper = wrapper
+        self._ext = None
+        if not _WRAPPER_ONLY_SETTINGS.intersection(settings):
+            try:
+                self._ext = self._direct_setup(wrapper, P_upper, q, C, low, up, settings)
+            except Exception:  # noqa: BLE001 - another osqp layout, or a setup error: see below
+                self._ext = None
+        if self._ext is None:  # the public API (also reports setup errors as osqp does)
+            P_csc = sp.csc_matrix(_csc_parts(P_upper, np.int64), shape=P_upper.shape)
+            C_csc = sp.csc_matrix(_csc_parts(C, np.int64), shape=C.shape)
+            wrapper.setup(P_csc, q.copy(), C_csc, low.copy(), up.copy(), **settings)
+        self.direct = self._ext is not None
+
+    @staticmethod
+    def _direct_setup(wrapper, P_upper, q, C, low, up, settings):
+        ext = wrapper.ext
+        if wrapper._dtype is not np.float64:
+            return None
+        itype = wrapper._itype
+        opts = ext.OSQPSettings()
+        ext.osqp_set_default_settings(opts)
+        for key, value in settings.items():
+            if key.startswith("_") or not hasattr(opts, key):
+                return None  # unknown name: let the wrapper raise its error
+            setattr(opts, key, value)
+        m, n = C.shape
+        solver = ext.OSQPSolver(
+            ext.CSC(_CscView(P_upper, itype)), q.copy(), ext.CSC(_CscView(C, itype)),
+            low.copy(), up.copy(), m, n, opts,
+        )  # fmt: skip
+        if "rho" in settings:
+            solver.update_rho(settings["rho"])  # as the wrapper does after its setup
+        needed = ("update_data_vec", "warm_start", "solve", "solution", "info")
+        if not all(hasattr(solver, name) for name in needed):
+            return None
+        wrapper._solver, wrapper.settings, wrapper.m, wrapper.n = solver, opts, m, n
+        return solver
+
+    def update(self, q: np.ndarray, l: np.ndarray | None = None, u: np.ndarray | None = None):
+        if self._ext is None:
+            self.wrapper.update(
+                **{k: v for k, v in (("q", q), ("l", l), ("u", u)) if v is not None}
+            )
+        else:
+            self._ext.update_data_vec(q=q, l=l, u=u)
+
+    def warm_start(self, x: np.ndarray, y: np.ndarray) -> None:
+        if self._ext is None:
+            self.wrapper.warm_start(x=x, y=y)
+        else:
+            self._ext.warm_start(x, y)
+
+    def solve(self, raise_error: bool = False) -> Any:
+        ext = self._ext
+        if ext is None:
+            return self.wrapper.solve(raise_error=raise_error)
+        ext.solve()
+        sol = ext.solution
+        return _Result(sol.x, sol.y, ext.info)
+
+
 class MPC:
     """Receding-horizon linear MPC with diagonal weights, solved by OSQP.
 
@@ -164,21 +310,31 @@ class MPC:
         Refine every accepted OSQP iterate to the exact solution on its active set, certified by
         the KKT conditions (:mod:`auv_mj.control.refine`); if the certificate fails (degenerate
         active sets), OSQP's iterate is used as is (counted in ``n_unrefined``).
+    shortcut:
+        Answer a step in closed form when the unconstrained minimiser satisfies every constraint
+        (then it is the QP's exact solution; see the module docstring); False calls OSQP always.
+        (Unavailable, like the refinement, if the Hessian is numerically not positive definite.)
 
     Attributes
     ----------
     n_solves, n_fallbacks:
         Calls of :meth:`solve`, and of those how many applied the safe input.
+    n_shortcut, n_osqp:
+        Steps answered by the shortcut, and by OSQP (used OSQP's refined or accepted iterate);
+        ``n_shortcut + n_osqp + n_fallbacks == n_solves``.
+    n_osqp_calls:
+        OSQP solves made (``n_osqp`` plus those that ended in a fallback).
     n_inaccurate, n_unrefined, n_rescued:
         Accepted ``solved inaccurate`` solutions; accepted solutions the refinement could not
         certify (used as OSQP returned them); solves OSQP did not finish whose refined iterate
         was certified optimal and used. All counters are reset by :meth:`reset`.
     last_status:
-        OSQP's status string of the last solve, or ``"non-finite input"`` / ``"exception: ..."``.
+        OSQP's status string of the last solve, :data:`SHORTCUT_STATUS` for a shortcut step, or
+        ``"non-finite input"`` / ``"exception: ..."``.
     last_fallback:
         Whether the last :meth:`solve` applied the safe input.
     last_iter, total_iter:
-        ADMM iterations of the last solve and summed since the last reset.
+        ADMM iterations of the last solve (0 for a shortcut) and summed since the last reset.
     last_solve_time:
         Wall time of the last :meth:`solve` call, seconds (time.perf_counter).
     """
@@ -202,6 +358,7 @@ class MPC:
         warm_start: WarmStart | str | bool = WarmStart.PREVIOUS,
         accept_inaccurate: bool = True,
         refine: bool = True,
+        shortcut: bool = True,
     ) -> None:
         A = np.asarray(A, dtype=float)
         B = np.asarray(B, dtype=float)
@@ -251,20 +408,57 @@ class MPC:
             "x_min": self.x_min, "x_max": self.x_max, "soft_weight": self.soft_weight,
             "soft_weight_quad": self.soft_weight_quad, "settings": dict(self.settings),
             "warm_start": self.warm_start, "accept_inaccurate": self.accept_inaccurate,
-            "refine": refine,
+            "refine": refine, "shortcut": shortcut,
         }  # fmt: skip
-        F, G = get_prediction(A, B).matrices(self.horizon)
-        self._qp = build_condensed_qp(
+        n = self.horizon
+        F, G = get_prediction(A, B).matrices(n)
+        qp = self._qp = build_condensed_qp(
             F, G, self.q, self.r, self.u_min, self.u_max, self.du_max, self.x_min, self.x_max,
             self.soft_weight, self.soft_weight_quad,
         )  # fmt: skip
-        qp = self._qp
-        self._refiner = ActiveSetRefiner(qp.P, qp.C) if refine else None
-        self._solver = osqp.OSQP(algebra="builtin")  # skips probing for the mkl/cuda builds
-        self._solver.setup(
-            sp.csc_matrix(np.triu(qp.P)), qp.q.copy(), sp.csc_matrix(qp.C), qp.l.copy(),
-            qp.u.copy(), **self.settings,
-        )  # fmt: skip
+        n_u = qp.n_u
+        # (P_UU)^-1, shared by the shortcut and the refiner (None: not numerically PD)
+        self._h_inv = _spd_inverse(qp.P[:n_u, :n_u])
+        self.shortcut = bool(shortcut) and self._h_inv is not None
+        self._use_refiner = bool(refine) and self._h_inv is not None
+        self._refiner_obj: ActiveSetRefiner | None = None  # built on the first OSQP solve
+
+        # OSQP-ready vectors (infinite bounds clamped once to OSQP's infinity)
+        self._qv = qp.q.copy()
+        self._lv = np.clip(qp.l, -_OSQP_INFTY, _OSQP_INFTY)
+        self._uv = np.clip(qp.u, -_OSQP_INFTY, _OSQP_INFTY)
+        self._solver = _OsqpSession(
+            np.triu(qp.P), self._qv, qp.C, self._lv, self._uv, self.settings
+        )
+        self._box_lo = np.clip(self.u_min, -_OSQP_INFTY, _OSQP_INFTY)
+        self._box_hi = np.clip(self.u_max, -_OSQP_INFTY, _OSQP_INFTY)
+        self._w = np.empty(qp.data.shape[0])
+        self._q_u = self._qv[:n_u]  # view
+
+        # v = [x_k; u_{k-1}; Xref] and its views
+        self._v = np.zeros(qp.n_v)
+        self._vx = self._v[:nx]
+        self._vu = self._v[nx : nx + nu]
+        self._vref = self._v[nx + nu :]
+        self._vref2d = self._vref.reshape(n, nx)
+        self._x_shape = (nx,)
+        self._ref_shape = (n, nx)
+        self._flat_shape = (n * nx,)
+        self._ref_zero = True  # the preview part of v holds zeros
+
+        if self.shortcut:
+            sc = self._sc = build_shortcut(qp, self._h_inv, self.u_min, self.u_max, self.du_max)
+            rows = sc.check.shape[0]
+            self._rbufs = (np.empty(rows), np.empty(rows))  # alternate: the plan is a view
+            self._plan_views = tuple(b[:n_u].reshape(n, nu) for b in self._rbufs)
+            self._ok = np.empty(rows, dtype=bool)
+            nz, m = qp.q.size, qp.l.size
+            self._z_short = np.zeros(nz)  # warm start after a shortcut step: (U*, 0) ...
+            self._y_short = np.zeros(m)  # ... with y = -rho1 on the rows S >= 0 (all else 0)
+            if qp.n_s:
+                self._y_short[m - qp.n_s :] = -self.soft_weight
+        else:
+            self._sc = None
         self.reset()
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
@@ -285,7 +479,7 @@ class MPC:
     @property
     def u_prev(self) -> np.ndarray | None:
         """Copy of the input (nu,) applied at the last step, or None."""
-        return None if self._u_prev is None else self._u_prev.copy()
+        return self._vu.copy() if self._has_u_prev else None
 
     def reset(self, u_prev: ArrayLike | None = None) -> None:
         """Start a new episode: forget the plan, the warm start and the counters.
@@ -295,14 +489,23 @@ class MPC:
         Without it the first move has no rate bound.
         """
         if u_prev is None:
-            self._u_prev: np.ndarray | None = None
+            self._has_u_prev = False
+            self._vu[...] = 0.0
         else:
-            self._u_prev = np.clip(_vector("u_prev", u_prev, self.nu), self.u_min, self.u_max)
-        self._z: np.ndarray | None = None  # warm start for the next solve (primal, dual)
+            self._vu[...] = np.clip(_vector("u_prev", u_prev, self.nu), self.u_min, self.u_max)
+            self._has_u_prev = True
+        if self._sc is not None:
+            self._bound = self._sc.bound if self._has_u_prev else self._sc.bound_free
+            self._cur = 0  # which of the two shortcut buffers the next step writes
+        self._z: np.ndarray | None = None  # warm start for the next OSQP solve (primal, dual)
         self._y: np.ndarray | None = None
+        self._z_from_plan = False  # the last success was a shortcut: warm start from its plan
         self._plan: np.ndarray | None = None  # (Np, nu) inputs of the last successful solve
         self._plan_age = 0
         self.n_solves = 0
+        self.n_shortcut = 0
+        self.n_osqp = 0
+        self.n_osqp_calls = 0
         self.n_fallbacks = 0
         self.n_inaccurate = 0
         self.n_unrefined = 0
@@ -318,66 +521,160 @@ class MPC:
 
         ``x_ref`` is the previewed reference x_ref[k+1..k+Np] of shape (Np, nx), or (nx,) for a
         constant one, or None for zero. Never raises on numerical trouble (see the module
-        docstring); raises ``ValueError`` only if a shape is wrong.
+        docstring); raises ``ValueError`` only if a shape is wrong. Fastest with float64 arrays.
         """
-        t0 = time.perf_counter()
-        x = np.asarray(x, dtype=float).reshape(-1)
-        if x.shape != (self.nx,):
-            raise ValueError(f"x must have shape ({self.nx},), got {x.shape}")
-        ref = self._reference(x_ref)
-        self.n_solves += 1
-        if np.isfinite(x).all() and np.isfinite(ref).all():
-            u = self._solve_qp(x, ref)
+        t0 = _now()
+        if x.__class__ is not np.ndarray or x.shape != self._x_shape:
+            x = self._as_state(x)
+        if x_ref is None:
+            if not self._ref_zero:
+                self._vref.fill(0.0)
+                self._ref_zero = True
         else:
-            u = self._fallback("non-finite input")
-        self._u_prev = u
-        self.last_solve_time = time.perf_counter() - t0
-        return u.copy()
+            if x_ref.__class__ is not np.ndarray:
+                x_ref = np.asarray(x_ref, dtype=float)
+            shape = x_ref.shape
+            if shape != self._ref_shape and shape != self._x_shape:
+                raise ValueError(
+                    f"x_ref must have shape {self._ref_shape} or {self._x_shape}, got {shape}"
+                )
+            self._vref2d[...] = x_ref  # a (nx,) reference is broadcast over the horizon
+            self._ref_zero = False
+        self._vx[...] = x
+        return self._step(t0)
+
+    def solve_preview(self, x: np.ndarray, ref_flat: np.ndarray) -> np.ndarray:
+        """:meth:`solve` with the preview already flat: ``ref_flat`` (Np*nx,) is
+        ``[xref_{k+1}; ...; xref_{k+Np}]`` (a C-contiguous (Np, nx) array's ``ravel()``)."""
+        t0 = _now()
+        if x.__class__ is not np.ndarray or x.shape != self._x_shape:
+            x = self._as_state(x)
+        if ref_flat.__class__ is not np.ndarray or ref_flat.shape != self._flat_shape:
+            ref_flat = np.asarray(ref_flat, dtype=float)
+            if ref_flat.shape != self._flat_shape:
+                raise ValueError(
+                    f"ref_flat must have shape {self._flat_shape}, got {ref_flat.shape}"
+                )
+        self._vref[...] = ref_flat
+        self._ref_zero = False
+        self._vx[...] = x
+        return self._step(t0)
 
     # ------------------------------------------------------------------ internals
-    def _reference(self, x_ref: ArrayLike | None) -> np.ndarray:
-        n, nx = self.horizon, self.nx
-        if x_ref is None:
-            return np.zeros(n * nx)
-        ref = np.asarray(x_ref, dtype=float)
-        if ref.shape == (nx,):
-            return np.tile(ref, n)
-        if ref.shape != (n, nx):
-            raise ValueError(f"x_ref must have shape ({n}, {nx}) or ({nx},), got {ref.shape}")
-        return ref.reshape(-1)
+    @property
+    def _refiner(self) -> ActiveSetRefiner | None:
+        """The active-set refiner (None if disabled), built on first use from (P_UU)^-1."""
+        if self._refiner_obj is None and self._use_refiner:
+            qp = self._qp
+            n_u, nz = qp.n_u, qp.q.size
+            p_inv = np.zeros((nz, nz))
+            p_inv[:n_u, :n_u] = self._h_inv
+            if nz > n_u:
+                p_inv.flat[n_u * (nz + 1) :: nz + 1] = 0.5 / self.soft_weight_quad
+            self._refiner_obj = ActiveSetRefiner(qp.P, qp.C, p_inv=p_inv)
+        return self._refiner_obj
+
+    def _as_state(self, x: ArrayLike) -> np.ndarray:
+        arr = np.asarray(x, dtype=float).reshape(-1)
+        if arr.shape != self._x_shape:
+            raise ValueError(f"x must have shape ({self.nx},), got {arr.shape}")
+        return arr
+
+    def _step(self, t0: float) -> np.ndarray:
+        """One step on the filled ``v``: the shortcut if it applies, else OSQP, else fallback."""
+        self.n_solves += 1
+        sc = self._sc
+        v = self._v
+        # finite iff the sum of squares is (no invalid-value warning on inf or NaN, unlike the
+        # products below); a huge but finite v (> 1e154) is checked element-wise
+        finite = v.dot(v) < _INF or bool(np.isfinite(v).all())
+        if sc is not None and finite:
+            cur = self._cur
+            r = self._rbufs[cur]
+            np.dot(sc.check, v, out=r)
+            ok = self._ok
+            np.less_equal(r, self._bound, out=ok)
+            if np.count_nonzero(ok) == ok.size:
+                u = r[: self.nu].copy()
+                self._plan = self._plan_views[cur]
+                self._cur = 1 - cur  # the next step must not overwrite this plan
+                self._plan_age = 0
+                self._z_from_plan = True
+                self.n_shortcut += 1
+                self.last_iter = 0
+                self.last_status = SHORTCUT_STATUS
+                self.last_fallback = False
+                self._vu[...] = u
+                self._has_u_prev = True
+                self._bound = sc.bound
+                self.last_solve_time = _now() - t0
+                return u
+        u = self._solve_qp() if finite else self._fallback("non-finite input")
+        self._vu[...] = u
+        self._has_u_prev = True
+        if sc is not None:
+            self._bound = sc.bound
+        self.last_solve_time = _now() - t0
+        return u
 
     def _first_move_box(self) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds (nu,) of u_k: input bounds intersected with the rate bound around u_{k-1}."""
-        if self.du_max is None or self._u_prev is None:
-            return self.u_min, self.u_max
+        """Bounds (nu,) of u_k: input bounds intersected with the rate bound around u_{k-1}
+        (infinite bounds clamped to +-1e30)."""
+        if self.du_max is None or not self._has_u_prev:
+            return self._box_lo, self._box_hi
         return (
-            np.maximum(self.u_min, self._u_prev - self.du_max),
-            np.minimum(self.u_max, self._u_prev + self.du_max),
+            np.maximum(self._box_lo, self._vu - self.du_max),
+            np.minimum(self._box_hi, self._vu + self.du_max),
         )
 
     def _start_point(self) -> tuple[np.ndarray, np.ndarray]:
-        if self._z is None or self._y is None:
-            return np.zeros(self._qp.q.size), np.zeros(self._qp.l.size)
-        if self.warm_start is WarmStart.SHIFT:
-            return _shift(self._z, self._qp.var_blocks), _shift(self._y, self._qp.row_blocks)
-        return self._z, self._y
-
-    def _solve_qp(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
         qp = self._qp
+        if self._z_from_plan:  # last success was a shortcut: (U*, S = 0) and its multipliers
+            z, y = self._z_short, self._y_short
+            z[: qp.n_u] = self._plan.reshape(-1)
+        elif self._z is None or self._y is None:
+            return np.zeros(qp.q.size), np.zeros(qp.l.size)
+        else:
+            z, y = self._z, self._y
+        if self.warm_start is WarmStart.SHIFT:
+            return _shift(z, qp.var_blocks), _shift(y, qp.row_blocks)
+        return z, y
+
+    def _update_vectors(self) -> None:
+        """q, l, u of the OSQP problem for the current ``v``."""
+        qp = self._qp
+        if qp.soft:
+            w = self._w
+            np.dot(qp.data, self._v, out=w)
+            self._q_u[...] = w[: qp.n_u]
+            for side in qp.soft:
+                target = self._uv if side.upper else self._lv
+                np.add(w[side.data_rows], side.bound, out=target[side.rows])
+        else:
+            np.dot(qp.data, self._v, out=self._q_u)
+        if self.du_max is not None:
+            lo, hi = self._first_move_box()
+            self._lv[: self.nu] = lo
+            self._uv[: self.nu] = hi
+
+    def _solve_qp(self) -> np.ndarray:
+        qp = self._qp
+        solver = self._solver
+        self.n_osqp_calls += 1
         try:
-            qp.vectors(x, ref, *self._first_move_box())
+            self._update_vectors()
             if qp.bounds_vary:
-                self._solver.update(q=qp.q, l=qp.l, u=qp.u)
+                solver.update(q=self._qv, l=self._lv, u=self._uv)
             else:
-                self._solver.update(q=qp.q)
+                solver.update(q=self._qv)
             if self.warm_start is not WarmStart.COLD:
                 z0, y0 = self._start_point()
-                self._solver.warm_start(x=z0, y=y0)
-            res = self._solver.solve(raise_error=False)
+                solver.warm_start(x=z0, y=y0)
+            res = solver.solve(raise_error=False)
             status, n_iter = res.info.status_val, int(res.info.iter)
             self.last_status = str(res.info.status)
-            z = np.full(qp.q.size, np.nan) if res.x is None else np.array(res.x, dtype=float)
-            y = np.full(qp.l.size, np.nan) if res.y is None else np.array(res.y, dtype=float)
+            z = np.full(qp.q.size, np.nan) if res.x is None else np.asarray(res.x, dtype=float)
+            y = np.full(qp.l.size, np.nan) if res.y is None else np.asarray(res.y, dtype=float)
         except Exception as exc:  # noqa: BLE001 - the policy is to never raise here
             return self._fallback(f"exception: {exc!r}")
         self.last_iter = n_iter
@@ -386,9 +683,10 @@ class MPC:
         z_ok = z.shape == qp.q.shape and bool(np.isfinite(z).all())
         y_ok = y.shape == qp.l.shape and bool(np.isfinite(y).all())
         refined = None
-        if self._refiner is not None and z_ok and y_ok:
+        refiner = self._refiner
+        if refiner is not None and z_ok and y_ok:
             try:
-                refined = self._refiner.refine(qp.q, qp.l, qp.u, z, y)
+                refined = refiner.refine(self._qv, self._lv, self._uv, z, y)
             except Exception:  # noqa: BLE001 - e.g. a LinAlgError: keep OSQP's iterate
                 refined = None
         if refined is not None:
@@ -399,14 +697,17 @@ class MPC:
         elif not z_ok:
             return self._fallback(f"{self.last_status} (non-finite iterate)")
         else:
-            self.n_unrefined += int(self._refiner is not None)
+            self.n_unrefined += int(refiner is not None)
         self.n_inaccurate += int(accepted and status == _INACCURATE)
+        self.n_osqp += 1
         self._z = z
         self._y = y if y_ok else None
-        self._plan = z[: qp.n_u].reshape(self.horizon, self.nu).copy()
+        self._z_from_plan = False
+        self._plan = z[: qp.n_u].reshape(self.horizon, self.nu)
         self._plan_age = 0
         self.last_fallback = False
-        return np.clip(self._plan[0], *self._first_move_box())
+        lo, hi = self._first_move_box()
+        return np.minimum(np.maximum(self._plan[0], lo), hi)
 
     def _fallback(self, reason: str) -> np.ndarray:
         """Safe input: next input of the last plan, else the previous input, else zero (clamped)."""
@@ -416,13 +717,17 @@ class MPC:
         self._plan_age += 1
         if self._plan is not None and self._plan_age < self.horizon:
             u = self._plan[self._plan_age]
-        elif self._u_prev is not None:
-            u = self._u_prev
+        elif self._has_u_prev:
+            u = self._vu
         else:
             u = np.zeros(self.nu)
-        if self.warm_start is WarmStart.SHIFT and self._z is not None and self._y is not None:
+        if self.warm_start is WarmStart.SHIFT and (
+            self._z_from_plan or (self._z is not None and self._y is not None)
+        ):
             self._z, self._y = self._start_point()  # keep the shifted start in step with time
-        return np.clip(u, *self._first_move_box())
+            self._z_from_plan = False
+        lo, hi = self._first_move_box()
+        return np.minimum(np.maximum(u, lo), hi)
 
 
 def _rebuild(spec: dict[str, Any]) -> MPC:
