@@ -65,6 +65,9 @@ def improvement(cfg: ExperimentConfig, summary: Mapping[str, Any], runs_metrics:
         changes = [_pct(_loop_metrics(m).get(metric), b.get(metric)) for m in runs_metrics]
         changes = [c for c in changes if c is not None]
         out["median_run"][metric] = float(np.median(changes)) if changes else None
+    fit = summary["equal_iterations"]["summary"]["ibka"]
+    out["best_run"]["fitness"] = _pct(fit["best"], base.get("fitness"))
+    out["median_run"]["fitness"] = _pct(fit["median"], base.get("fitness"))
     vals = [out["best_run"][m] for m in ("IAE", "ITAE")]
     out["holds_best_run"] = all(v is not None and v < 0 for v in vals)
     med = [out["median_run"][m] for m in ("IAE", "ITAE")]
@@ -91,6 +94,7 @@ def ranking(summary: Mapping[str, Any], block: str) -> dict[str, Any] | None:
             "ibka_first_by_best": by_best[0] == "ibka",
             "ibka_first_by_median": by_median[0] == "ibka",
             "ibka_alone_first_by_best": _alone_first(by_best, s, "best"),
+            "ibka_alone_first_by_median": _alone_first(by_median, s, "median"),
             "significantly_better_than": sig_better, "significantly_worse_than": sig_worse,
             "p_values": {a: rs.get(a, {}).get("p_value") for a in others}}
 
@@ -127,6 +131,12 @@ def _yes(v: bool | None) -> str:
     return "-" if v is None else ("holds" if v else "does not hold")
 
 
+def _first(r: Mapping[str, Any], key: str) -> str:
+    if not r[f"ibka_first_by_{key}"]:
+        return "does not hold"
+    return "holds" if r[f"ibka_alone_first_by_{key}"] else "tied (no better than the next)"
+
+
 def _p(v: float | None) -> str:
     return "-" if v is None or not math.isfinite(v) else f"{v:+.2f} %"
 
@@ -145,15 +155,16 @@ def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
         imp = c.get("improvement")
         if imp:
             paper = imp.get("paper") or {}
-            lines.append("| IBKA vs non-optimised | IAE | ITAE | verdict |")
-            lines.append("|---|---|---|---|")
+            lines.append("| IBKA vs non-optimised | IAE | ITAE | fitness | claim 1 |")
+            lines.append("|---|---|---|---|---|")
             if paper:
                 lines.append(f"| paper (best of 20 runs) | {_p(paper.get('IAE'))} | "
-                             f"{_p(paper.get('ITAE'))} | |")
-            lines.append(f"| here, best run | {_p(imp['best_run']['IAE'])} | "
-                         f"{_p(imp['best_run']['ITAE'])} | {_yes(imp['holds_best_run'])} |")
-            lines.append(f"| here, median over runs | {_p(imp['median_run']['IAE'])} | "
-                         f"{_p(imp['median_run']['ITAE'])} | {_yes(imp['holds_median'])} |")
+                             f"{_p(paper.get('ITAE'))} | | |")
+            for key, label, verdict in (("best_run", "here, best run", "holds_best_run"),
+                                        ("median_run", "here, median over runs", "holds_median")):
+                r = imp[key]
+                lines.append(f"| {label} | {_p(r['IAE'])} | {_p(r['ITAE'])} | "
+                             f"{_p(r.get('fitness'))} | {_yes(imp[verdict])} |")
             lines.append("")
         for key, label in (("ranking_equal_iterations", "equal iterations (the paper's)"),
                            ("ranking_equal_evaluations",
@@ -163,11 +174,9 @@ def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
                 continue
             ps = ", ".join(f"{a} p = {v:.3g}" if v is not None and math.isfinite(v) else f"{a} p = -"
                            for a, v in r["p_values"].items())
-            tie = ("" if r["ibka_alone_first_by_best"] or not r["ibka_first_by_best"]
-                   else " (tied)")
-            lines.append(f"IBKA best at {label}: by best run {_yes(r['ibka_first_by_best'])}{tie} "
+            lines.append(f"IBKA best at {label}: by best run {_first(r, 'best')} "
                          f"(order {r['order_by_best']}); by median "
-                         f"{_yes(r['ibka_first_by_median'])} (order "
+                         f"{_first(r, 'median')} (order "
                          f"{r['order_by_median']}); significantly better than "
                          f"{', '.join(r['significantly_better_than']) or 'none'}, significantly "
                          f"worse than {', '.join(r['significantly_worse_than']) or 'none'} ({ps}).")
