@@ -249,9 +249,8 @@ def _run_run(args: argparse.Namespace) -> int:
         print(f"auv-mj: {cfg.name} -> {target}", file=sys.stderr)
         run_experiment(cfg, target, workers=args.workers, backend=args.backend,
                        scheduler=args.scheduler, resume=args.resume, runs=args.runs,
-                       progress=False if args.no_progress else None, report=not multi)
-    if multi:
-        build_reports(out)
+                       progress=False if args.no_progress else None)
+    build_reports(out)
     print(f"auv-mj: results in {out}", file=sys.stderr)
     return 0
 

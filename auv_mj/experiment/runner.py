@@ -3,8 +3,9 @@
 Every (algorithm, run index) is one task. Finished runs are written at once (atomically) by the main
 process; with ``resume`` the runs already on disk (for the same config hash) are skipped, so an
 interrupted experiment continues where it stopped and ends with exactly the files an uninterrupted
-one would have. After the runs: the non-optimised baseline on the same scenario and plant, then the
-report (tables, figures, Rerun recording, claims).
+one would have. After the runs: the non-optimised baseline on the same scenario and plant. The
+report (tables, figures, Rerun recording, claims) is built on top by :mod:`auv_mj.report.experiment`
+(``auv-mj run`` does both).
 """
 
 from __future__ import annotations
@@ -73,8 +74,7 @@ class _Progress:
 
 def run_experiment(cfg: ExperimentConfig, out: str | Path, *, workers: int | None = None,
                    backend: str = "local", scheduler: str | None = None, resume: bool = False,
-                   runs: int | None = None, progress: bool | None = None,
-                   report: bool = True) -> Path:
+                   runs: int | None = None, progress: bool | None = None) -> Path:
     """Run (or finish, with ``resume``) one experiment into the folder ``out``; return it."""
     n_runs = cfg.runs if runs is None else int(runs)
     if n_runs < 1:
@@ -107,10 +107,6 @@ def run_experiment(cfg: ExperimentConfig, out: str | Path, *, workers: int | Non
     meta["sessions"].append({"runs": len(todo), "wall_time_s": elapsed, "backend": backend,
                              "workers": workers})
     store.write_json("timing.json", meta)
-    if report:
-        from auv_mj.report.experiment import build_report
-
-        build_report(store.root, cfg=cfg)
     return store.root
 
 

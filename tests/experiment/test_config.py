@@ -22,6 +22,8 @@ def test_shipped_configs_load():
     from pathlib import Path
 
     for path in sorted(Path("experiments").glob("*.yaml")):
+        if path.name.startswith("robustness"):
+            continue  # robustness study configs (auv-mj robustness), another schema
         cfgs = load_config(path)
         assert cfgs, path
         for cfg in cfgs:

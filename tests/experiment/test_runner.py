@@ -33,7 +33,7 @@ def _records(root: Path) -> dict[str, dict]:
 
 def test_serial_run_writes_every_run_with_its_budget(tiny_config, tmp_path):
     (cfg,) = load_config(tiny_config)
-    out = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False, report=False)
+    out = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False)
     recs = _records(out)
     assert len(recs) == 6
     for rec in recs.values():
@@ -49,11 +49,9 @@ def test_serial_run_writes_every_run_with_its_budget(tiny_config, tmp_path):
 @pytest.mark.slow
 def test_results_identical_whatever_the_backend_and_workers(tiny_config, tmp_path):
     (cfg,) = load_config(tiny_config)
-    serial = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False, report=False)
-    local = run_experiment(cfg, tmp_path / "local", backend="local", workers=2, progress=False,
-                           report=False)
-    dask = run_experiment(cfg, tmp_path / "dask", backend="dask", workers=2, progress=False,
-                          report=False)
+    serial = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False)
+    local = run_experiment(cfg, tmp_path / "local", backend="local", workers=2, progress=False)
+    dask = run_experiment(cfg, tmp_path / "dask", backend="dask", workers=2, progress=False)
     ref = _records(serial)
     assert _records(local) == ref
     assert _records(dask) == ref
@@ -61,26 +59,26 @@ def test_results_identical_whatever_the_backend_and_workers(tiny_config, tmp_pat
 
 def test_resume_finishes_exactly_the_missing_runs(tiny_config, tmp_path):
     (cfg,) = load_config(tiny_config)
-    full = run_experiment(cfg, tmp_path / "full", backend="serial", progress=False, report=False)
+    full = run_experiment(cfg, tmp_path / "full", backend="serial", progress=False)
     part = tmp_path / "part"
-    run_experiment(cfg, part, backend="serial", runs=1, progress=False, report=False)
+    run_experiment(cfg, part, backend="serial", runs=1, progress=False)
     assert len(_records(part)) == 2
     with pytest.raises(InputError, match="--resume"):
-        run_experiment(cfg, part, backend="serial", progress=False, report=False)
+        run_experiment(cfg, part, backend="serial", progress=False)
     # a partial (crashed) temporary file does not count as a run
     (part / "runs" / "pso" / ".run_002.json.123.tmp").write_text("{")
-    run_experiment(cfg, part, backend="serial", resume=True, progress=False, report=False)
+    run_experiment(cfg, part, backend="serial", resume=True, progress=False)
     assert _records(part) == _records(full)
 
 
 def test_resume_refuses_a_different_config(tiny_config, tmp_path):
     (cfg,) = load_config(tiny_config)
     out = tmp_path / "o"
-    run_experiment(cfg, out, backend="serial", runs=1, progress=False, report=False)
+    run_experiment(cfg, out, backend="serial", runs=1, progress=False)
     tiny_config.write_text(tiny_config.read_text().replace("seed: 7", "seed: 8"))
     (other,) = load_config(tiny_config)
     with pytest.raises(InputError, match="different config"):
-        run_experiment(other, out, backend="serial", resume=True, progress=False, report=False)
+        run_experiment(other, out, backend="serial", resume=True, progress=False)
 
 
 @pytest.mark.slow
@@ -89,7 +87,7 @@ def test_a_worker_that_dies_does_not_lose_the_experiment(tiny_config, tmp_path):
     import multiprocessing as mp
 
     (cfg,) = load_config(tiny_config)
-    serial = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False, report=False)
+    serial = run_experiment(cfg, tmp_path / "serial", backend="serial", progress=False)
     killed = []
 
     def killer():
@@ -105,8 +103,7 @@ def test_a_worker_that_dies_does_not_lose_the_experiment(tiny_config, tmp_path):
 
     thread = threading.Thread(target=killer, daemon=True)
     thread.start()
-    out = run_experiment(cfg, tmp_path / "local", backend="local", workers=2, progress=False,
-                         report=False)
+    out = run_experiment(cfg, tmp_path / "local", backend="local", workers=2, progress=False)
     thread.join(5)
     assert killed, "no worker was killed"
     assert _records(out) == _records(serial)
@@ -136,7 +133,7 @@ def test_interrupted_cli_run_resumes_to_the_same_results(tmp_path):
     assert res.returncode == 0, res.stderr
     ref = tmp_path / "ref"
     (config,) = load_config(cfg)
-    run_experiment(config, ref, backend="serial", progress=False, report=False)
+    run_experiment(config, ref, backend="serial", progress=False)
     assert _records(out) == _records(ref)
     assert (out / "claims.md").exists()
 
@@ -144,6 +141,9 @@ def test_interrupted_cli_run_resumes_to_the_same_results(tmp_path):
 def test_report_rebuilds_from_run_files(tiny_config, tmp_path, cli):
     (cfg,) = load_config(tiny_config)
     out = run_experiment(cfg, tmp_path / "o", backend="serial", progress=False)
+    from auv_mj.report.experiment import build_report
+
+    build_report(out)
     table = (out / "tables" / "results.md").read_text()
     (out / "tables" / "results.md").unlink()
     (out / "summary.json").unlink()
