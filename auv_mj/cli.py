@@ -286,6 +286,27 @@ def _run_view(args: argparse.Namespace) -> int:
     return 0
 
 
+# ---- robustness ------------------------------------------------------------------------------------
+def _add_robustness(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="robustness study config (YAML), e.g. experiments/robustness_quick.yaml")
+    p.add_argument("--out", default=None, help="results folder (default results/<config name>)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--backend", choices=["local", "dask", "serial"], default="local")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address (with --backend dask)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _run_robustness(args: argparse.Namespace) -> int:
+    from auv_mj.robustness import run_robustness
+
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be >= 1, got {args.workers}")
+    out = run_robustness(args.config, args.out, workers=args.workers, backend=args.backend,
+                         scheduler=args.scheduler, progress=False if args.no_progress else None)
+    print(f"auv-mj: results in {out}", file=sys.stderr)
+    return 0
+
+
 Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
 COMMANDS: list[Command] = [
     ("simulate: open-loop simulation of the nonlinear vehicle from a CSV of commands",
@@ -299,6 +320,8 @@ COMMANDS: list[Command] = [
      _add_run, _run_run),
     ("report: rebuild tables, figures and claims of a results folder", _add_report, _run_report),
     ("view: open a .rrd recording in the Rerun viewer", _add_view, _run_view),
+    ("robustness: controllers tuned on one plant, tested on perturbed MuJoCo plants",
+     _add_robustness, _run_robustness),
 ]
 
 
