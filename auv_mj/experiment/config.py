@@ -21,6 +21,7 @@ from typing import Any
 
 from auv_mj.closedloop.options import MPCOptions, PlantOptions, resolve_weights
 from auv_mj.errors import InputError
+from auv_mj.experiment.schema import At, boolean, integer, interval, mapping, number, string
 from auv_mj.experiment.yamlio import LocatedDict, load_yaml
 from auv_mj.metrics import Weights
 from auv_mj.optim import METHODS
@@ -105,83 +106,8 @@ class ExperimentConfig:
         raise KeyError(label)
 
 
-# ---- locations and small validators ----------------------------------------------------------------
-class _At:
-    """Where a value sits in a config: file, dotted key path, line."""
-
-    def __init__(self, file: str, path: str = "", line: int | None = None):
-        self.file, self.path, self.line = file, path, line
-
-    def key(self, container: Any, key: Any) -> _At:
-        line = container.key_lines.get(key, self.line) if isinstance(container, LocatedDict) else self.line
-        path = f"{self.path}.{key}" if self.path else str(key)
-        return _At(self.file, path, line)
-
-    def index(self, i: int, value: Any) -> _At:
-        line = value.line if isinstance(value, LocatedDict) and value.line else self.line
-        return _At(self.file, f"{self.path}[{i}]", line)
-
-    def error(self, message: str) -> InputError:
-        where = f"{self.file}:{self.line}" if self.line else self.file
-        return InputError(f"{where}: {self.path or 'config'}: {message}")
-
-
-def _mapping(value: Any, at: _At, allowed: set[str], required: Sequence[str] = ()) -> Mapping:
-    if not isinstance(value, Mapping):
-        raise at.error(f"must be a mapping, got {type(value).__name__}")
-    for k in value:
-        if k not in allowed:
-            raise at.key(value, k).error(f"unknown key; expected one of {sorted(allowed)}")
-    for k in required:
-        if k not in value:
-            raise at.error(f"missing key {k!r}")
-    return value
-
-
-def _number(value: Any, at: _At, *, positive: bool = False, minimum: float | None = None) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise at.error(f"must be a finite number, got {value!r}")
-    if positive and not value > 0:
-        raise at.error(f"must be positive, got {value!r}")
-    if minimum is not None and value < minimum:
-        raise at.error(f"must be >= {minimum:g}, got {value!r}")
-    return float(value)
-
-
-def _integer(value: Any, at: _At, *, minimum: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise at.error(f"must be an integer, got {value!r}")
-    if minimum is not None and value < minimum:
-        raise at.error(f"must be >= {minimum}, got {value}")
-    return int(value)
-
-
-def _bool(value: Any, at: _At) -> bool:
-    if not isinstance(value, bool):
-        raise at.error(f"must be true or false, got {value!r}")
-    return value
-
-
-def _string(value: Any, at: _At, choices: Sequence[str] | None = None) -> str:
-    if not isinstance(value, str):
-        raise at.error(f"must be a string, got {value!r}")
-    if choices is not None and value not in choices:
-        raise at.error(f"unknown value {value!r}; expected one of {sorted(choices)}")
-    return value
-
-
-def _interval(value: Any, at: _At, *, integer: bool = False) -> tuple[float, float]:
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise at.error(f"must be a [lower, upper] pair, got {value!r}")
-    conv = _integer if integer else _number
-    lo, hi = conv(value[0], at), conv(value[1], at)
-    if not lo < hi:
-        raise at.error(f"lower bound {lo:g} must be below the upper bound {hi:g}")
-    return lo, hi
-
-
 # ---- sections ------------------------------------------------------------------------------------
-def _scenario(value: Any, at: _At) -> Scenario:
+def _scenario(value: Any, at: At) -> Scenario:
     try:
         return scenario_from_dict(value, where="scenario")
     except InputError as exc:
@@ -193,32 +119,32 @@ _PLANT_KEYS = {"kind", "rpm_limit", "timestep", "current_ned", "input_delay_step
                "divergence_penalty"}
 
 
-def _plant(value: Any, at: _At) -> PlantOptions:
-    m = _mapping(value, at, _PLANT_KEYS, required=("kind",))
-    kw: dict[str, Any] = {"kind": _string(m["kind"], at.key(m, "kind"), ("linear", "mujoco"))}
+def plant_section(value: Any, at: At) -> PlantOptions:
+    m = mapping(value, at, _PLANT_KEYS, required=("kind",))
+    kw: dict[str, Any] = {"kind": string(m["kind"], at.key(m, "kind"), ("linear", "mujoco"))}
     for key in ("rpm_limit", "timestep", "max_roll_deg", "max_pitch_deg", "divergence_penalty"):
         if key in m:
-            kw[key] = _number(m[key], at.key(m, key), positive=True)
+            kw[key] = number(m[key], at.key(m, key), positive=True)
     if "input_delay_steps" in m:
-        kw["input_delay_steps"] = _integer(m["input_delay_steps"], at.key(m, "input_delay_steps"),
+        kw["input_delay_steps"] = integer(m["input_delay_steps"], at.key(m, "input_delay_steps"),
                                            minimum=0)
     if "noise_seed" in m:
-        kw["noise_seed"] = _integer(m["noise_seed"], at.key(m, "noise_seed"), minimum=0)
+        kw["noise_seed"] = integer(m["noise_seed"], at.key(m, "noise_seed"), minimum=0)
     if "current_ned" in m:
         c = m["current_ned"]
         a = at.key(m, "current_ned")
         if not isinstance(c, list) or len(c) != 3:
             raise a.error("must be [VN, VE, VD] in m/s")
-        kw["current_ned"] = tuple(_number(v, a) for v in c)
+        kw["current_ned"] = tuple(number(v, a) for v in c)
     if "feedback_noise" in m:
-        fn = _mapping(m["feedback_noise"], at.key(m, "feedback_noise"), set(PLANES))
+        fn = mapping(m["feedback_noise"], at.key(m, "feedback_noise"), set(PLANES))
         noise = {}
         for plane, std in fn.items():
             a = at.key(m, "feedback_noise").key(fn, plane)
             n = len(PLANES[plane].states)
             if not isinstance(std, list) or len(std) != n:
                 raise a.error(f"needs {n} standard deviations ({', '.join(PLANES[plane].states)})")
-            noise[plane] = tuple(_number(v, a, minimum=0.0) for v in std)
+            noise[plane] = tuple(number(v, a, minimum=0.0) for v in std)
         kw["feedback_noise"] = MappingProxyType(noise)
     return PlantOptions(**kw)
 
@@ -227,30 +153,30 @@ _MPC_KEYS = {"fin_limit_deg", "du_max_deg", "state_bounds", "model_method", "mod
              "osqp", "shortcut"}
 
 
-def _mpc(value: Any, at: _At) -> MPCOptions:
-    m = _mapping(value, at, _MPC_KEYS)
+def mpc_section(value: Any, at: At) -> MPCOptions:
+    m = mapping(value, at, _MPC_KEYS)
     kw: dict[str, Any] = {}
     if "fin_limit_deg" in m:
-        kw["fin_limit_rad"] = math.radians(_number(m["fin_limit_deg"], at.key(m, "fin_limit_deg"),
+        kw["fin_limit_rad"] = math.radians(number(m["fin_limit_deg"], at.key(m, "fin_limit_deg"),
                                                    positive=True))
     if "du_max_deg" in m and m["du_max_deg"] is not None:
-        kw["du_max_rad"] = math.radians(_number(m["du_max_deg"], at.key(m, "du_max_deg"),
+        kw["du_max_rad"] = math.radians(number(m["du_max_deg"], at.key(m, "du_max_deg"),
                                                 positive=True))
     if "model_method" in m:
-        kw["model_method"] = _string(m["model_method"], at.key(m, "model_method"),
+        kw["model_method"] = string(m["model_method"], at.key(m, "model_method"),
                                      ("analytic", "numeric"))
     if "model_speed" in m and m["model_speed"] is not None:
-        kw["model_speed"] = _number(m["model_speed"], at.key(m, "model_speed"), positive=True)
+        kw["model_speed"] = number(m["model_speed"], at.key(m, "model_speed"), positive=True)
     if "shortcut" in m:
-        kw["shortcut"] = _bool(m["shortcut"], at.key(m, "shortcut"))
+        kw["shortcut"] = boolean(m["shortcut"], at.key(m, "shortcut"))
     if "osqp" in m:
-        kw["osqp"] = dict(_mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {})))
+        kw["osqp"] = dict(mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {})))
     if "state_bounds" in m:
-        sb = _mapping(m["state_bounds"], at.key(m, "state_bounds"), set(PLANES))
+        sb = mapping(m["state_bounds"], at.key(m, "state_bounds"), set(PLANES))
         bounds = {}
         for plane, b in sb.items():
             a = at.key(m, "state_bounds").key(sb, plane)
-            bm = _mapping(b, a, {"min", "max"}, required=("min", "max"))
+            bm = mapping(b, a, {"min", "max"}, required=("min", "max"))
             n = len(PLANES[plane].states)
             lo, hi = [], []
             for key, out in (("min", lo), ("max", hi)):
@@ -263,33 +189,33 @@ def _mpc(value: Any, at: _At) -> MPCOptions:
     return MPCOptions(**kw)
 
 
-def _search(value: Any, at: _At, scenario: Scenario) -> SearchSpec:
-    m = _mapping(value, at, {"coords", "bounds"}, required=("coords",))
+def _search(value: Any, at: At, scenario: Scenario) -> SearchSpec:
+    m = mapping(value, at, {"coords", "bounds"}, required=("coords",))
     ca = at.key(m, "coords")
     c = m["coords"]
     if isinstance(c, str):
-        coords = {k: _string(c, ca, COORDS) for k in ("q", "r", "horizon")}
+        coords = {k: string(c, ca, COORDS) for k in ("q", "r", "horizon")}
     else:
-        cm = _mapping(c, ca, {"q", "r", "horizon"}, required=("q", "r"))
-        coords = {k: _string(cm[k], ca.key(cm, k), COORDS) for k in cm}
+        cm = mapping(c, ca, {"q", "r", "horizon"}, required=("q", "r"))
+        coords = {k: string(cm[k], ca.key(cm, k), COORDS) for k in cm}
         coords.setdefault("horizon", "raw")
     bounds_data = m.get("bounds") or {}
     ba = at.key(m, "bounds")
-    _mapping(bounds_data, ba, set(scenario.planes))
+    mapping(bounds_data, ba, set(scenario.planes))
     planes = {}
     for plane in scenario.planes:
         given = bounds_data.get(plane, {})
         pa = ba.key(bounds_data, plane)
-        _mapping(given, pa, {"q", "r", "horizon"})
+        mapping(given, pa, {"q", "r", "horizon"})
         merged = {**DEFAULT_BOUNDS[plane], **given}
         n = len(PLANES[plane].states)
         if not isinstance(merged["q"], list) or len(merged["q"]) != n:
             raise pa.key(given, "q").error(f"needs {n} [lower, upper] pairs (one per state)")
         if not isinstance(merged["r"], list) or len(merged["r"]) != 1:
             raise pa.key(given, "r").error("needs 1 [lower, upper] pair")
-        q = tuple(_interval(v, pa.key(given, "q").index(i, v)) for i, v in enumerate(merged["q"]))
-        r = tuple(_interval(v, pa.key(given, "r").index(i, v)) for i, v in enumerate(merged["r"]))
-        h = _interval(merged["horizon"], pa.key(given, "horizon"), integer=True)
+        q = tuple(interval(v, pa.key(given, "q").index(i, v)) for i, v in enumerate(merged["q"]))
+        r = tuple(interval(v, pa.key(given, "r").index(i, v)) for i, v in enumerate(merged["r"]))
+        h = interval(merged["horizon"], pa.key(given, "horizon"), integers=True)
         if h[0] < 1:
             raise pa.key(given, "horizon").error("the horizon must be >= 1")
         for kind, ivs in (("q", q), ("r", r)):
@@ -299,7 +225,7 @@ def _search(value: Any, at: _At, scenario: Scenario) -> SearchSpec:
     return SearchSpec(MappingProxyType(planes), MappingProxyType(coords))
 
 
-def _algorithms(value: Any, at: _At) -> tuple[AlgorithmSpec, ...]:
+def _algorithms(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
     if not isinstance(value, list) or not value:
         raise at.error("must be a non-empty list of algorithm names or {name, label, options}")
     out, labels = [], set()
@@ -307,13 +233,13 @@ def _algorithms(value: Any, at: _At) -> tuple[AlgorithmSpec, ...]:
         a = at.index(i, item)
         if isinstance(item, str):
             item = {"name": item}
-        m = _mapping(item, a, {"name", "label", "options"}, required=("name",))
-        method = _string(m["name"], a.key(m, "name"), sorted(METHODS))
-        label = _string(m.get("label", method), a.key(m, "label"))
+        m = mapping(item, a, {"name", "label", "options"}, required=("name",))
+        method = string(m["name"], a.key(m, "name"), sorted(METHODS))
+        label = string(m.get("label", method), a.key(m, "label"))
         if label in labels:
             raise a.error(f"duplicate algorithm label {label!r}; give each a distinct 'label'")
         labels.add(label)
-        options = dict(_mapping(m.get("options") or {}, a.key(m, "options"),
+        options = dict(mapping(m.get("options") or {}, a.key(m, "options"),
                                 set(m.get("options") or {})))
         try:
             METHODS[method].resolve_options(options)
@@ -323,24 +249,24 @@ def _algorithms(value: Any, at: _At) -> tuple[AlgorithmSpec, ...]:
     return tuple(out)
 
 
-def _budget(value: Any, at: _At) -> Budget:
-    m = _mapping(value, at, {"pop_size", "iterations", "evaluations"})
-    pop = _integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2)
+def _budget(value: Any, at: At) -> Budget:
+    m = mapping(value, at, {"pop_size", "iterations", "evaluations"})
+    pop = integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2)
     it = m.get("iterations")
     ev = m.get("evaluations")
     if (it is None) == (ev is None):
         raise at.error("give exactly one of 'iterations' and 'evaluations'")
     return Budget(pop,
-                  None if it is None else _integer(it, at.key(m, "iterations"), minimum=1),
-                  None if ev is None else _integer(ev, at.key(m, "evaluations"), minimum=1))
+                  None if it is None else integer(it, at.key(m, "iterations"), minimum=1),
+                  None if ev is None else integer(ev, at.key(m, "evaluations"), minimum=1))
 
 
-def _outputs(value: Any, at: _At) -> Outputs:
-    m = _mapping(value or {}, at, {f.name for f in dataclasses.fields(Outputs)})
-    return Outputs(**{k: _bool(v, at.key(m, k)) for k, v in m.items()})
+def _outputs(value: Any, at: At) -> Outputs:
+    m = mapping(value or {}, at, {f.name for f in dataclasses.fields(Outputs)})
+    return Outputs(**{k: boolean(v, at.key(m, k)) for k, v in m.items()})
 
 
-def _weights(value: Any, at: _At, scenario: Scenario) -> dict[str, Weights]:
+def weights_section(value: Any, at: At, scenario: Scenario) -> dict[str, Weights]:
     try:
         return resolve_weights(scenario, value)
     except InputError as exc:
@@ -365,25 +291,25 @@ def _merge(base: Any, over: Any) -> Any:
 
 def build_config(data: Mapping[str, Any], file: str, variant: str | None = None) -> ExperimentConfig:
     """Validate plain data (one variant, already merged) into an :class:`ExperimentConfig`."""
-    at = _At(file)
-    m = _mapping(data, at, TOP_KEYS - {"variants"},
+    at = At(file)
+    m = mapping(data, at, TOP_KEYS - {"variants"},
                  required=("scenario", "plant", "search", "algorithms", "budget", "runs", "seed"))
-    name = _string(m.get("name", Path(file).stem), at.key(m, "name"))
+    name = string(m.get("name", Path(file).stem), at.key(m, "name"))
     if variant:
         name = f"{name}/{variant}"
     scenario = _scenario(m["scenario"], at.key(m, "scenario"))
     cfg = ExperimentConfig(
         name=name,
-        description=_string(m.get("description", ""), at.key(m, "description")),
+        description=string(m.get("description", ""), at.key(m, "description")),
         scenario=scenario,
-        plant=_plant(m["plant"], at.key(m, "plant")),
-        mpc=_mpc(m.get("mpc") or {}, at.key(m, "mpc")),
-        weights=MappingProxyType(_weights(m.get("weights"), at.key(m, "weights"), scenario)),
+        plant=plant_section(m["plant"], at.key(m, "plant")),
+        mpc=mpc_section(m.get("mpc") or {}, at.key(m, "mpc")),
+        weights=MappingProxyType(weights_section(m.get("weights"), at.key(m, "weights"), scenario)),
         search=_search(m["search"], at.key(m, "search"), scenario),
         algorithms=_algorithms(m["algorithms"], at.key(m, "algorithms")),
         budget=_budget(m["budget"], at.key(m, "budget")),
-        runs=_integer(m["runs"], at.key(m, "runs"), minimum=1),
-        seed=_integer(m["seed"], at.key(m, "seed"), minimum=0),
+        runs=integer(m["runs"], at.key(m, "runs"), minimum=1),
+        seed=integer(m["seed"], at.key(m, "seed"), minimum=0),
         outputs=_outputs(m.get("outputs"), at.key(m, "outputs")),
         robust=_robust(m.get("robust"), at.key(m, "robust")),
         source=file,
@@ -392,7 +318,7 @@ def build_config(data: Mapping[str, Any], file: str, variant: str | None = None)
     return cfg
 
 
-def _robust(value: Any, at: _At) -> Mapping[str, Any] | None:
+def _robust(value: Any, at: At) -> Mapping[str, Any] | None:
     if value is None:
         return None
     from auv_mj.perturbations import parse_robust_fitness  # robust tuning over perturbed plants
@@ -407,8 +333,8 @@ def load_config(path: str | Path, variants: Sequence[str] | None = None) -> list
     """Load a config file: one :class:`ExperimentConfig` per variant (or one without variants)."""
     path = Path(path)
     data = load_yaml(path)
-    at = _At(str(path))
-    m = _mapping(data, at, TOP_KEYS)
+    at = At(str(path))
+    m = mapping(data, at, TOP_KEYS)
     var = m.get("variants")
     base = LocatedDict({k: v for k, v in m.items() if k != "variants"})
     if isinstance(m, LocatedDict):
@@ -417,7 +343,7 @@ def load_config(path: str | Path, variants: Sequence[str] | None = None) -> list
         if variants:
             raise InputError(f"{path}: has no variants, but --variant was given")
         return [build_config(base, str(path))]
-    vm = _mapping(var, at.key(m, "variants"), set(var) if isinstance(var, Mapping) else set())
+    vm = mapping(var, at.key(m, "variants"), set(var) if isinstance(var, Mapping) else set())
     names = list(vm)
     if variants:
         unknown = [v for v in variants if v not in vm]
@@ -427,7 +353,7 @@ def load_config(path: str | Path, variants: Sequence[str] | None = None) -> list
     out = []
     for v in names:
         over = vm[v] or {}
-        _mapping(over, at.key(m, "variants").key(vm, v), TOP_KEYS - {"variants"})
+        mapping(over, at.key(m, "variants").key(vm, v), TOP_KEYS - {"variants"})
         out.append(build_config(_merge(base, over), str(path), variant=v))
     return out
 

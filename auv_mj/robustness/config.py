@@ -25,7 +25,8 @@ import yaml
 
 from auv_mj.closedloop import Controller, MPCOptions, PlantOptions, baseline_controller
 from auv_mj.errors import InputError
-from auv_mj.experiment.config import _At, _bool, _integer, _mapping, _mpc, _plant, _string, _weights
+from auv_mj.experiment.config import mpc_section, plant_section, weights_section
+from auv_mj.experiment.schema import At, boolean, integer, mapping, string
 from auv_mj.experiment.yamlio import LocatedDict, load_yaml
 from auv_mj.metrics import Weights
 from auv_mj.perturbations import (
@@ -129,7 +130,7 @@ def _plainify(value: Any) -> Any:
     return value
 
 
-def _check_planes(controller: Controller, scenario: Scenario, at: _At, what: str) -> None:
+def _check_planes(controller: Controller, scenario: Scenario, at: At, what: str) -> None:
     missing = sorted(set(scenario.planes) - set(controller.gains))
     if missing:
         raise at.error(f"{what} has no gains for the {'/'.join(missing)} loop of scenario "
@@ -140,11 +141,11 @@ def _restrict(controller: Controller, scenario: Scenario) -> Controller:
     return Controller(MappingProxyType({p: controller.gains[p] for p in scenario.planes}))
 
 
-def _paper_controller(value: Any, at: _At) -> tuple[Controller, dict[str, Any]]:
+def _paper_controller(value: Any, at: At) -> tuple[Controller, dict[str, Any]]:
     from auv_mj import paper
     from auv_mj.closedloop.options import make_gains
 
-    m = _mapping(value, at, {"table", "controller"}, required=("table", "controller"))
+    m = mapping(value, at, {"table", "controller"}, required=("table", "controller"))
     table, name = str(m["table"]), m["controller"]
     rows = paper.rows(table, name)
     if not rows:
@@ -159,7 +160,7 @@ def _paper_controller(value: Any, at: _At) -> tuple[Controller, dict[str, Any]]:
         "paper_fitness": r.fitness}
 
 
-def _best_in_results(root: Path, algorithm: str, at: _At) -> tuple[dict[str, Any], dict[str, Any]]:
+def _best_in_results(root: Path, algorithm: str, at: At) -> tuple[dict[str, Any], dict[str, Any]]:
     """(best_controller data, run info) of ``algorithm`` in a result folder."""
     summary_path = root / "summary.json"
     summary = None
@@ -210,10 +211,10 @@ def _tuned_on(root: Path) -> dict[str, Any]:
             "plant": plant.get("kind"), "robust": cfg.get("robust") is not None}
 
 
-def _results_controllers(m: Mapping[str, Any], at: _At, base_dir: Path
+def _results_controllers(m: Mapping[str, Any], at: At, base_dir: Path
                          ) -> list[tuple[str | None, Controller, dict[str, Any]]]:
     ra = at.key(m, "results")
-    text = _string(m["results"], ra)
+    text = string(m["results"], ra)
     root = Path(text).expanduser()
     if not root.is_absolute() and not root.exists() and (base_dir / root).exists():
         root = base_dir / root
@@ -243,7 +244,7 @@ def _results_controllers(m: Mapping[str, Any], at: _At, base_dir: Path
             raise aa.error("must be 'all' or a non-empty list of algorithm labels")
         multi = True
     else:
-        algs = [_string(m.get("algorithm", "ibka"), at.key(m, "algorithm"))]
+        algs = [string(m.get("algorithm", "ibka"), at.key(m, "algorithm"))]
         multi = False
     for a in algs:
         if a not in available:
@@ -260,24 +261,24 @@ def _results_controllers(m: Mapping[str, Any], at: _At, base_dir: Path
     return out
 
 
-def _controllers(value: Any, at: _At, scenario: Scenario, base_dir: Path
+def _controllers(value: Any, at: At, scenario: Scenario, base_dir: Path
                  ) -> list[NamedController]:
     if not isinstance(value, list) or not value:
         raise at.error("must be a non-empty list of controllers")
     out: list[NamedController] = []
     for i, item in enumerate(value):
         a = at.index(i, item)
-        m = _mapping(item, a, CONTROLLER_KEYS)
+        m = mapping(item, a, CONTROLLER_KEYS)
         given = [k for k in SOURCES if k in m]
         if len(given) != 1:
             raise a.error(f"give exactly one of {list(SOURCES)} (got {given or 'none'})")
         kind = given[0]
         name = m.get("name")
         if name is not None:
-            name = _string(name, a.key(m, "name"))
+            name = string(name, a.key(m, "name"))
         entries: list[tuple[str, Controller, dict[str, Any]]] = []
         if kind == "baseline":
-            if not _bool(m["baseline"], a.key(m, "baseline")):
+            if not boolean(m["baseline"], a.key(m, "baseline")):
                 raise a.key(m, "baseline").error("must be true (omit the entry otherwise)")
             entries.append((name or "non-optimised", baseline_controller(scenario),
                             {"source": "baseline"}))
@@ -306,19 +307,19 @@ def _controllers(value: Any, at: _At, scenario: Scenario, base_dir: Path
 
 
 # ---- sections ---------------------------------------------------------------------------------------
-def _study(value: Any, at: _At, base_dir: Path) -> Study:
-    m = _mapping(value, at, STUDY_KEYS, required=("scenario", "controllers"))
+def _study(value: Any, at: At, base_dir: Path) -> Study:
+    m = mapping(value, at, STUDY_KEYS, required=("scenario", "controllers"))
     try:
         scenario = scenario_from_dict(m["scenario"], where="scenario")
     except InputError as exc:
         raise at.key(m, "scenario").error(str(exc).removeprefix("scenario: ")) from None
-    name = _string(m.get("name", scenario.name), at.key(m, "name"))
-    weights = _weights(m.get("weights"), at.key(m, "weights"), scenario)
+    name = string(m.get("name", scenario.name), at.key(m, "name"))
+    weights = weights_section(m.get("weights"), at.key(m, "weights"), scenario)
     ctrls = _controllers(m["controllers"], at.key(m, "controllers"), scenario, base_dir)
     return Study(name, scenario, MappingProxyType(weights), tuple(ctrls))
 
 
-def _families(value: Any, at: _At) -> tuple[FamilySpec, ...]:
+def _families(value: Any, at: At) -> tuple[FamilySpec, ...]:
     if value is None:
         return ()
     if not isinstance(value, list):
@@ -342,10 +343,10 @@ def _families(value: Any, at: _At) -> tuple[FamilySpec, ...]:
 def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | None = None
                        ) -> RobustnessConfig:
     """Validate plain data into a :class:`RobustnessConfig` (result folders are read here)."""
-    at = _At(file)
+    at = At(file)
     base_dir = Path(file).resolve().parent if base_dir is None else base_dir
-    m = _mapping(data, at, TOP_KEYS, required=("studies",))
-    name = _string(m.get("name", Path(file).stem), at.key(m, "name"))
+    m = mapping(data, at, TOP_KEYS, required=("studies",))
+    name = string(m.get("name", Path(file).stem), at.key(m, "name"))
     pa = at.key(m, "plant")
     raw_plant = m.get("plant") or LocatedDict()
     if not isinstance(raw_plant, Mapping):
@@ -357,8 +358,8 @@ def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | N
     if isinstance(raw_plant, LocatedDict):
         plant_map.key_lines, plant_map.line = dict(raw_plant.key_lines), raw_plant.line
     plant_map["kind"] = "mujoco"
-    plant = _plant(plant_map, pa)
-    mpc = _mpc(m.get("mpc") or {}, at.key(m, "mpc"))
+    plant = plant_section(plant_map, pa)
+    mpc = mpc_section(m.get("mpc") or {}, at.key(m, "mpc"))
     studies_data = m["studies"]
     sa = at.key(m, "studies")
     if not isinstance(studies_data, list) or not studies_data:
@@ -367,19 +368,19 @@ def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | N
     snames = [s.name for s in studies]
     if len(set(snames)) != len(snames):
         raise sa.error(f"duplicate study names {snames}; give each a distinct 'name'")
-    cond = _mapping(m.get("conditions") or {}, at.key(m, "conditions"), CONDITION_KEYS)
+    cond = mapping(m.get("conditions") or {}, at.key(m, "conditions"), CONDITION_KEYS)
     ca = at.key(m, "conditions")
-    linear = _bool(cond.get("linear", True), ca.key(cond, "linear"))
-    nominal = _bool(cond.get("nominal", True), ca.key(cond, "nominal"))
+    linear = boolean(cond.get("linear", True), ca.key(cond, "linear"))
+    nominal = boolean(cond.get("nominal", True), ca.key(cond, "nominal"))
     families = _families(cond.get("families"), ca.key(cond, "families"))
     if not (linear or nominal or families):
         raise ca.error("no conditions: enable linear or nominal, or give families")
-    out = _mapping(m.get("outputs") or {}, at.key(m, "outputs"), OUTPUT_KEYS)
+    out = mapping(m.get("outputs") or {}, at.key(m, "outputs"), OUTPUT_KEYS)
     oa = at.key(m, "outputs")
-    chunk = _integer(m.get("chunk_size", 8), at.key(m, "chunk_size"), minimum=1)
-    seed = _integer(m.get("seed", 0), at.key(m, "seed"), minimum=0)
+    chunk = integer(m.get("chunk_size", 8), at.key(m, "chunk_size"), minimum=1)
+    seed = integer(m.get("seed", 0), at.key(m, "seed"), minimum=0)
     resolved = {
-        "name": name, "description": _string(m.get("description", ""), at.key(m, "description")),
+        "name": name, "description": string(m.get("description", ""), at.key(m, "description")),
         "seed": seed, "plant": _plainify(plant_map), "mpc": _plainify(m.get("mpc") or {}),
         "chunk_size": chunk,
         "studies": [{"name": s.name, "scenario": _plainify(sd["scenario"]),
@@ -389,8 +390,8 @@ def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | N
                     for s, sd in zip(studies, studies_data, strict=True)],
         "conditions": {"linear": linear, "nominal": nominal,
                        "families": [f.to_dict() for f in families]},
-        "outputs": {"figures": _bool(out.get("figures", True), oa.key(out, "figures")),
-                    "rerun": _bool(out.get("rerun", True), oa.key(out, "rerun"))},
+        "outputs": {"figures": boolean(out.get("figures", True), oa.key(out, "figures")),
+                    "rerun": boolean(out.get("rerun", True), oa.key(out, "rerun"))},
     }
     return RobustnessConfig(
         name=name, description=resolved["description"], seed=seed, plant=plant, mpc=mpc,

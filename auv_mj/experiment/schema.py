@@ -1,0 +1,90 @@
+"""Config validation helpers: values with their location (file, key path, line), checked one by one.
+
+Every check raises :class:`~auv_mj.errors.InputError` as ``FILE:LINE: key.path: message``. Used by
+the experiment configs (:mod:`auv_mj.experiment.config`) and the robustness study configs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from auv_mj.errors import InputError
+from auv_mj.experiment.yamlio import LocatedDict
+
+
+class At:
+    """Where a value sits in a config: file, dotted key path, line."""
+
+    def __init__(self, file: str, path: str = "", line: int | None = None):
+        self.file, self.path, self.line = file, path, line
+
+    def key(self, container: Any, key: Any) -> At:
+        line = container.key_lines.get(key, self.line) if isinstance(container, LocatedDict) else self.line
+        path = f"{self.path}.{key}" if self.path else str(key)
+        return At(self.file, path, line)
+
+    def index(self, i: int, value: Any) -> At:
+        line = value.line if isinstance(value, LocatedDict) and value.line else self.line
+        return At(self.file, f"{self.path}[{i}]", line)
+
+    def error(self, message: str) -> InputError:
+        where = f"{self.file}:{self.line}" if self.line else self.file
+        return InputError(f"{where}: {self.path or 'config'}: {message}")
+
+
+def mapping(value: Any, at: At, allowed: set[str], required: Sequence[str] = ()) -> Mapping:
+    if not isinstance(value, Mapping):
+        raise at.error(f"must be a mapping, got {type(value).__name__}")
+    for k in value:
+        if k not in allowed:
+            raise at.key(value, k).error(f"unknown key; expected one of {sorted(allowed)}")
+    for k in required:
+        if k not in value:
+            raise at.error(f"missing key {k!r}")
+    return value
+
+
+def number(value: Any, at: At, *, positive: bool = False, minimum: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise at.error(f"must be a finite number, got {value!r}")
+    if positive and not value > 0:
+        raise at.error(f"must be positive, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise at.error(f"must be >= {minimum:g}, got {value!r}")
+    return float(value)
+
+
+def integer(value: Any, at: At, *, minimum: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise at.error(f"must be an integer, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise at.error(f"must be >= {minimum}, got {value}")
+    return int(value)
+
+
+def boolean(value: Any, at: At) -> bool:
+    if not isinstance(value, bool):
+        raise at.error(f"must be true or false, got {value!r}")
+    return value
+
+
+def string(value: Any, at: At, choices: Sequence[str] | None = None) -> str:
+    if not isinstance(value, str):
+        raise at.error(f"must be a string, got {value!r}")
+    if choices is not None and value not in choices:
+        raise at.error(f"unknown value {value!r}; expected one of {sorted(choices)}")
+    return value
+
+
+def interval(value: Any, at: At, *, integers: bool = False) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise at.error(f"must be a [lower, upper] pair, got {value!r}")
+    conv = integer if integers else number
+    lo, hi = conv(value[0], at), conv(value[1], at)
+    if not lo < hi:
+        raise at.error(f"lower bound {lo:g} must be below the upper bound {hi:g}")
+    return lo, hi
+
+
