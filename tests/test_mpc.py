@@ -399,7 +399,8 @@ def _fake_result(status, x, y):
 def test_fallback_on_exception_walks_the_previous_plan():
     a, b = steering()
     n = 5
-    mpc = MPC(a, b, [0.1, 0.1, 100.0], 0.5, n, u_min=-LIM, u_max=LIM)
+    # (OSQP's failure is the subject: the active-set warm path would answer these steps)
+    mpc = MPC(a, b, [0.1, 0.1, 100.0], 0.5, n, u_min=-LIM, u_max=LIM, active_set_warm=False)
     x, ref = np.zeros(3), np.tile([0, 0, np.deg2rad(10)], (n, 1))
     mpc.solve(x, ref)
     plan = mpc.plan
@@ -501,7 +502,9 @@ def test_inaccurate_solution_accepted_or_not():
 # ---------------------------------------------------------------------------- warm start, horizons
 def _closed_loop(mode, q, r, n, du=None, steps=200):
     a, b = diving()
-    mpc = MPC(a, b, q, r, n, u_min=-LIM, u_max=LIM, du_max=du, warm_start=mode)
+    # OSQP's warm start is the subject: OSQP on every constrained step (no active-set warm path)
+    mpc = MPC(a, b, q, r, n, u_min=-LIM, u_max=LIM, du_max=du, warm_start=mode,
+              active_set_warm=False)  # fmt: skip
     x, inputs = np.array([0, 0, 0, 20.0]), np.empty(steps)
     for k in range(steps):
         u = mpc.solve(x, dive_reference(k, n))

@@ -131,7 +131,7 @@ def test_shortcut_equals_osqp_in_closed_loop(plane, kind, n):
     a, b = plant()
     kw = options(plane, kind)
     fast = MPC(a, b, q, r, n, **kw)
-    slow = MPC(a, b, q, r, n, shortcut=False, **kw)
+    slow = MPC(a, b, q, r, n, shortcut=False, active_set_warm=False, **kw)  # OSQP every step
     fast.reset(u_prev=[0.0])
     slow.reset(u_prev=[0.0])
     x = np.zeros(3) if plane == "steer" else np.array([0.0, 0.0, 0.0, 20.0])
@@ -275,12 +275,17 @@ def test_counters_add_up():
         u = mpc.solve(xk, dive_reference(k, n))
         osqp_failures += mpc.last_fallback and mpc.n_osqp_calls > calls
         x = a @ x + b @ u
-        assert mpc.n_shortcut + mpc.n_osqp + mpc.n_fallbacks == mpc.n_solves == k + 1
+        assert (
+            mpc.n_shortcut + mpc.n_warm_active + mpc.n_osqp + mpc.n_fallbacks
+            == mpc.n_solves
+            == k + 1
+        )
         assert mpc.n_osqp_calls == mpc.n_osqp + osqp_failures
     assert mpc.n_shortcut > 0 and mpc.n_osqp > 0 and osqp_failures > 0
     assert mpc.n_fallbacks == osqp_failures + 6  # and the six NaN states
     mpc.reset()
     assert mpc.n_solves == mpc.n_shortcut == mpc.n_osqp == mpc.n_osqp_calls == 0
+    assert mpc.n_warm_active == 0
 
 
 def test_osqp_is_warm_started_from_the_shortcut_solution():
@@ -307,10 +312,11 @@ def test_shortcut_false_always_calls_osqp_and_pickling_keeps_the_option():
     a, b = steering()
     for flag in (True, False):
         mpc = MPC(
-            a, b, STEER_Q, STEER_R, 10, u_min=-LIM, u_max=LIM, du_max=DU["steer"], shortcut=flag
-        )
+            a, b, STEER_Q, STEER_R, 10, u_min=-LIM, u_max=LIM, du_max=DU["steer"], shortcut=flag,
+            active_set_warm=flag,  # both off: OSQP on every step
+        )  # fmt: skip
         clone = pickle.loads(pickle.dumps(mpc))
-        assert clone.shortcut is flag and clone.n_solves == 0
+        assert clone.shortcut is flag and clone.active_set_warm is flag and clone.n_solves == 0
         for ctrl in (mpc, clone):
             ctrl.reset(u_prev=[0.0])
         x = np.zeros(3)
@@ -319,7 +325,8 @@ def test_shortcut_false_always_calls_osqp_and_pickling_keeps_the_option():
             np.testing.assert_allclose(clone.solve(x, [0.0, 0.0, np.deg2rad(10)]), u, atol=1e-12)
             x = a @ x + b @ u
         for ctrl in (mpc, clone):
-            assert (ctrl.n_shortcut > 0) is flag and ctrl.n_osqp + ctrl.n_shortcut == 80
+            assert (ctrl.n_shortcut > 0) is flag and (flag or ctrl.n_warm_active == 0)
+            assert ctrl.n_osqp + ctrl.n_shortcut + ctrl.n_warm_active == 80
 
 
 # ---------------------------------------------------------------------------- entry points
@@ -372,10 +379,11 @@ def test_public_osqp_api_gives_the_same_answers(monkeypatch):
     a, b = diving()
     n = 10
     kw = options("dive", "all")
-    direct = MPC(a, b, DIVE_Q, DIVE_R, n, shortcut=False, **kw)
+    kw |= {"shortcut": False, "active_set_warm": False}  # OSQP on every step
+    direct = MPC(a, b, DIVE_Q, DIVE_R, n, **kw)
     assert direct._solver.direct
     monkeypatch.setattr(mpc_module._OsqpSession, "_direct_setup", staticmethod(lambda *a: None))
-    public = MPC(a, b, DIVE_Q, DIVE_R, n, shortcut=False, **kw)
+    public = MPC(a, b, DIVE_Q, DIVE_R, n, **kw)
     assert not public._solver.direct
     x = np.array([0.0, 0.0, 0.0, 20.0])
     for k in range(100):

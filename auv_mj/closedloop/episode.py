@@ -103,7 +103,8 @@ def build_mpc(model: LinearModel, gains, options: MPCOptions, plane: str) -> MPC
                du_max=options.du_max_rad,
                x_min=None if bounds is None else bounds[0],
                x_max=None if bounds is None else bounds[1],
-               settings=options.osqp, shortcut=options.shortcut)
+               settings=options.osqp, shortcut=options.shortcut,
+               active_set_warm=options.active_set_warm)
 
 
 DEFAULT_PLANT = PlantOptions()

@@ -123,7 +123,8 @@ class MPCOptions:
     ``{plane: (x_min, x_max)}`` in SI units. ``model_method``: ``analytic`` or ``numeric`` linear
     model. ``model_speed``: the speed the MPC's model assumes (None: the scenario's speed).
     ``osqp``: OSQP settings overrides. ``shortcut``: use the exact closed form when no constraint
-    binds (see :mod:`auv_mj.control.mpc`).
+    binds; ``active_set_warm``: try the previous step's active set (accepted only with a KKT
+    certificate) before OSQP (see :mod:`auv_mj.control.mpc`).
     """
 
     fin_limit_rad: float = math.radians(20.0)
@@ -133,6 +134,7 @@ class MPCOptions:
     model_speed: float | None = None
     osqp: Mapping[str, Any] | None = None
     shortcut: bool = True
+    active_set_warm: bool = True
 
 
 @dataclasses.dataclass(frozen=True)

@@ -34,8 +34,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 
-__all__ = ["CondensedQP", "RowBlock", "Shortcut", "build_condensed_qp", "build_shortcut"]
+__all__ = [
+    "CondensedQP", "RowBlock", "Shortcut", "build_condensed_qp", "build_shortcut", "spd_inverse",
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -307,3 +310,15 @@ def build_shortcut(
     for rows in free_rows:
         bound_free[rows] = np.inf
     return Shortcut(check=check, bound=bound, bound_free=bound_free, n_u=n_u)
+
+
+def spd_inverse(mat: np.ndarray) -> np.ndarray | None:
+    """Inverse of a symmetric positive-definite matrix by Cholesky, or None if it is not one
+    (``(P_UU)^-1``, shared by the shortcut and the refiner)."""
+    try:
+        factor = sla.cho_factor(mat, lower=True, check_finite=False)
+    except np.linalg.LinAlgError:
+        return None
+    inv = sla.cho_solve(factor, np.eye(mat.shape[0]), check_finite=False)
+    inv = 0.5 * (inv + inv.T)
+    return inv if np.isfinite(inv).all() else None

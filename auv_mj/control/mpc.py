@@ -13,53 +13,51 @@ At step k, with the measured state ``x_k`` and the previewed reference ``xref_{k
 Control horizon Nc = Np; only u_k is applied. Units are those of the plant (the scenarios use SI
 units and radians inside the MPC). States are eliminated (:mod:`auv_mj.control.condensed`), so the
 QP has Np*nu (+ slack) variables; its Hessian and constraint matrix are fixed, and each step only
-updates the linear term (and, with rate or state bounds, the bounds) of one OSQP workspace.
+updates the linear term (and, with rate or state bounds, the bounds) of one OSQP workspace
+(:mod:`auv_mj.control.osqp_workspace`).
 
-The QP is solved by OSQP, with one exact shortcut: when no constraint binds. The unconstrained
-minimiser ``U* = -(P_UU)^-1 q_U`` is a precomputed linear map of ``(x_k, u_{k-1}, Xref)``, and so
-are all the constraints evaluated at it (:func:`auv_mj.control.condensed.build_shortcut`). Each
-step evaluates that map first (one matrix-vector product); if ``(U*, S = 0)`` satisfies every
-constraint (input box, rate bounds from ``u_{k-1}``, soft state bounds with zero slack) it *is*
-the QP's solution (a KKT point of a strictly convex QP), and OSQP is not called (``n_shortcut``).
-Otherwise OSQP solves the QP as usual, warm-started from the last solution whichever path gave it.
-``shortcut=False`` calls OSQP on every step.
+The QP is solved by OSQP, except for steps whose solution is certified in closed form, in order:
 
-Accuracy: every OSQP iterate is refined to the exact solution of the QP on its active set, and the
-result is used only if it passes a KKT (optimality) certificate (:mod:`auv_mj.control.refine`).
-A certified iterate is used even if OSQP stopped early (``maximum iterations reached``: counted in
-``n_rescued``); an accepted but uncertified one (``solved``, degenerate case) is used as OSQP gave it.
+1. Shortcut (``n_shortcut``): the unconstrained minimiser ``U* = -(P_UU)^-1 q_U`` and every
+   constraint evaluated at it are one precomputed linear map of ``v = [x_k; u_{k-1}; Xref]``
+   (:func:`auv_mj.control.condensed.build_shortcut`); if ``(U*, S = 0)`` is feasible it *is* the
+   QP's solution. ``shortcut=False`` skips this.
+2. Active-set warm path (``n_warm_active``, :class:`auv_mj.control.warmstart.ActiveSetWarm`): the
+   previous step's active set, shifted one step along the horizon and as it is, is tried; the QP
+   on it is solved with equality constraints and used only if it passes the refinement's KKT
+   certificate (then it is the unique minimiser). ``active_set_warm=False`` skips this and
+   reproduces the controller without it exactly.
+3. OSQP (``n_osqp``), warm-started from the last solution whichever path gave it; its iterate is
+   refined on its active set and certified (:mod:`auv_mj.control.refine`). A certified iterate is
+   used even if OSQP stopped early (``n_rescued``); an accepted uncertified one (degenerate case)
+   is used as OSQP gave it (``n_unrefined``).
 
 Failure policy: :meth:`MPC.solve` never raises on a numerical problem. When OSQP does not return a
 usable solution (status other than ``solved``/``solved inaccurate`` and no certified refinement,
 non-finite iterate, exception) or the measured state / reference is not finite, the controller
 applies a *safe input*: the next input of the last successful plan while that plan lasts (Np
-steps), else the previously applied input, else zero, always clamped to the input and rate bounds.
-Each such step is counted in ``n_fallbacks``. Shape errors in the arguments are programming errors
-and raise ``ValueError``.
+steps), else the previously applied input, else zero, always clamped to the input and rate bounds
+(``n_fallbacks``). Shape errors in the arguments are programming errors and raise ``ValueError``.
 
-Cost: the per-step data live in one preallocated vector ``v = [x_k; u_{k-1}; Xref]``; a step copies
-x and the preview into it and, on the shortcut path, does one matrix-vector product and one
-comparison (a few microseconds). OSQP is driven through its extension object (no per-call
-wrapper overhead), and the refiner is set up on the first step that needs it. Measurements:
-docs/mpc.md.
+Cost per step (docs/mpc.md): shortcut 3-5 us, warm path 15-20 us, OSQP 35-300 us.
 """
 
 from __future__ import annotations
 
-import enum
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
 
 import numpy as np
-import osqp
-import scipy.linalg as sla
-import scipy.sparse as sp
 
-from auv_mj.control.condensed import RowBlock, build_condensed_qp, build_shortcut
+from auv_mj.control import validation as _check
+from auv_mj.control.condensed import build_condensed_qp, build_shortcut, spd_inverse
+from auv_mj.control.osqp_workspace import INACCURATE, OSQP_INFTY, SOLVED, OsqpSession
 from auv_mj.control.prediction import get_prediction
 from auv_mj.control.refine import ActiveSetRefiner
+from auv_mj.control.validation import ArrayLike
+from auv_mj.control.warmstart import ActiveSetWarm, WarmStart, shift_blocks
 
 __all__ = [
     "DEFAULT_OSQP_SETTINGS",
@@ -67,6 +65,7 @@ __all__ = [
     "DEFAULT_SOFT_WEIGHT_QUAD",
     "MPC",
     "SHORTCUT_STATUS",
+    "WARM_ACTIVE_STATUS",
     "WarmStart",
 ]
 
@@ -90,193 +89,14 @@ DEFAULT_SOFT_WEIGHT = 1e3
 #: Quadratic weight of a state-bound violation, cost units per (unit of state)^2 per step.
 DEFAULT_SOFT_WEIGHT_QUAD = 1e5
 
-_SOLVED = osqp.SolverStatus.OSQP_SOLVED
-_INACCURATE = osqp.SolverStatus.OSQP_SOLVED_INACCURATE
 #: ``last_status`` of a step answered by the exact unconstrained shortcut.
 SHORTCUT_STATUS = "solved (shortcut)"
-_OSQP_INFTY = 1e30  # OSQP's infinity; the wrapper clamps bounds to it, we do it once
+#: ``last_status`` of a step answered by the certified active-set warm path.
+WARM_ACTIVE_STATUS = "solved (active set)"
+
+_OsqpSession = OsqpSession  # the former private name (tests patch the class through it)
 _now = time.perf_counter
 _INF = float("inf")
-
-ArrayLike = float | Sequence[float] | np.ndarray
-
-
-class WarmStart(enum.Enum):
-    """How each OSQP solve is started."""
-
-    #: From the previous solution (primal and dual) as it is. Measured best (docs/mpc.md).
-    PREVIOUS = "previous"
-    #: From the previous solution shifted one step ahead (last step repeated).
-    SHIFT = "shift"
-    #: From zero every time (OSQP's warm_starting off).
-    COLD = "cold"
-
-
-def _horizon(value: Any) -> int:
-    """Validate the prediction horizon: an integer >= 1 (an integral float is accepted)."""
-    try:
-        number = float(value)
-        ok = not isinstance(value, bool | str | bytes) and number.is_integer() and number >= 1
-    except (TypeError, ValueError, OverflowError):
-        ok = False
-    if not ok:
-        raise ValueError(f"horizon (Np) must be an integer >= 1, got {value!r}")
-    return int(number)
-
-
-def _vector(name: str, value: ArrayLike, n: int, *, allow_inf: bool = False) -> np.ndarray:
-    """A length-n float vector from a scalar (broadcast) or a sequence of length n."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(f"{name} must have length {n}, got shape {arr.shape}")
-    if np.isnan(arr).any() or (not allow_inf and not np.isfinite(arr).all()):
-        raise ValueError(f"{name} must be finite, got {arr}")
-    return arr.copy()
-
-
-def _positive(name: str, value: ArrayLike, n: int, *, allow_inf: bool = False) -> np.ndarray:
-    arr = _vector(name, value, n, allow_inf=allow_inf)
-    if (arr <= 0).any():
-        raise ValueError(f"{name} must be > 0 element-wise, got {arr}")
-    return arr
-
-
-def _shift(v: np.ndarray, blocks: list[RowBlock]) -> np.ndarray:
-    """Copy of ``v`` with each per-step block moved one step ahead (the last step repeated)."""
-    out = v.copy()
-    for b in blocks:
-        if b.steps > 1:
-            seg = v[b.first : b.first + b.steps * b.width]
-            out[b.first : b.first + (b.steps - 1) * b.width] = seg[b.width :]
-    return out
-
-
-def _spd_inverse(mat: np.ndarray) -> np.ndarray | None:
-    """Inverse of a symmetric positive-definite matrix by Cholesky, or None if it is not one."""
-    try:
-        factor = sla.cho_factor(mat, lower=True, check_finite=False)
-    except np.linalg.LinAlgError:
-        return None
-    inv = sla.cho_solve(factor, np.eye(mat.shape[0]), check_finite=False)
-    inv = 0.5 * (inv + inv.T)
-    return inv if np.isfinite(inv).all() else None
-
-
-def _csc_parts(dense: np.ndarray, itype: type = np.int32) -> tuple[np.ndarray, ...]:
-    """CSC arrays (data, row indices, column pointers) of the non-zeros of a dense matrix."""
-    cols, rows = np.nonzero(dense.T)  # column-major order: sorted by column, then row
-    indptr = np.zeros(dense.shape[1] + 1, dtype=itype)
-    np.cumsum(np.bincount(cols, minlength=dense.shape[1]), out=indptr[1:])
-    return dense[rows, cols], rows.astype(itype), indptr
-
-
-class _CscView:
-    """The attributes of a scipy CSC matrix that OSQP's extension reads (shape, data, ...)."""
-
-    def __init__(self, dense: np.ndarray, itype: type) -> None:
-        self.shape = dense.shape
-        self.data, self.indices, self.indptr = _csc_parts(dense, itype)
-        self.nnz = self.data.size
-
-
-#: Settings the osqp wrapper translates rather than passes through (then its setup is used).
-_WRAPPER_ONLY_SETTINGS = frozenset({"polish", "warm_start", "solver_type", "cg_preconditioner"})
-
-
-class _Result:
-    """What :meth:`_OsqpSession.solve` returns: the fields of ``osqp.OSQP.solve``'s result used
-    here (``x``, ``y``, ``info.status``, ``info.status_val``, ``info.iter``)."""
-
-    __slots__ = ("info", "x", "y")
-
-    def __init__(self, x: np.ndarray, y: np.ndarray, info: Any) -> None:
-        self.x, self.y, self.info = x, y, info
-
-
-class _OsqpSession:
-    """An OSQP 1.x workspace driven with the least Python per call.
-
-    ``osqp.OSQP.setup`` spends 130-180 us in Python (sparse-format checks and conversions) around
-    a 5-40 us C setup, and ``update``/``solve`` 5-10 us per call (bound clamping, a namespace of
-    every info field). The extension object behind the wrapper takes the same calls directly, so
-    it is used when this osqp build has it (``direct``); otherwise the public wrapper API is used.
-    Bounds passed here must already be clamped to OSQP's infinity (1e30).
-    """
-
-    def __init__(
-        self,
-        P_upper: np.ndarray,
-        q: np.ndarray,
-        C: np.ndarray,
-        low: np.ndarray,
-        up: np.ndarray,
-        settings: Mapping[str, Any],
-    ) -> None:
-        wrapper = osqp.OSQP(algebra="builtin")  # skips probing for the mkl/cuda builds
-        self.wrapper = wrapper
-        self._ext = None
-        if not _WRAPPER_ONLY_SETTINGS.intersection(settings):
-            try:
-                self._ext = self._direct_setup(wrapper, P_upper, q, C, low, up, settings)
-            except Exception:  # noqa: BLE001 - another osqp layout, or a setup error: see below
-                self._ext = None
-        if self._ext is None:  # the public API (also reports setup errors as osqp does)
-            P_csc = sp.csc_matrix(_csc_parts(P_upper, np.int64), shape=P_upper.shape)
-            C_csc = sp.csc_matrix(_csc_parts(C, np.int64), shape=C.shape)
-            wrapper.setup(P_csc, q.copy(), C_csc, low.copy(), up.copy(), **settings)
-        self.direct = self._ext is not None
-
-    @staticmethod
-    def _direct_setup(wrapper, P_upper, q, C, low, up, settings):
-        ext = wrapper.ext
-        if wrapper._dtype is not np.float64:
-            return None
-        itype = wrapper._itype
-        opts = ext.OSQPSettings()
-        ext.osqp_set_default_settings(opts)
-        for key, value in settings.items():
-            if key.startswith("_") or not hasattr(opts, key):
-                return None  # unknown name: let the wrapper raise its error
-            setattr(opts, key, value)
-        m, n = C.shape
-        solver = ext.OSQPSolver(
-            ext.CSC(_CscView(P_upper, itype)), q.copy(), ext.CSC(_CscView(C, itype)),
-            low.copy(), up.copy(), m, n, opts,
-        )  # fmt: skip
-        if "rho" in settings:
-            solver.update_rho(settings["rho"])  # as the wrapper does after its setup
-        needed = ("update_data_vec", "warm_start", "solve", "solution", "info")
-        if not all(hasattr(solver, name) for name in needed):
-            return None
-        wrapper._solver, wrapper.settings, wrapper.m, wrapper.n = solver, opts, m, n
-        return solver
-
-    def update(self, q: np.ndarray, l: np.ndarray | None = None, u: np.ndarray | None = None):
-        if self._ext is None:
-            self.wrapper.update(
-                **{k: v for k, v in (("q", q), ("l", l), ("u", u)) if v is not None}
-            )
-        else:
-            self._ext.update_data_vec(q=q, l=l, u=u)
-
-    def warm_start(self, x: np.ndarray, y: np.ndarray) -> None:
-        if self._ext is None:
-            self.wrapper.warm_start(x=x, y=y)
-        else:
-            self._ext.warm_start(x, y)
-
-    def solve(self, raise_error: bool = False) -> Any:
-        ext = self._ext
-        if ext is None:
-            return self.wrapper.solve(raise_error=raise_error)
-        ext.solve()
-        sol = ext.solution
-        return _Result(sol.x, sol.y, ext.info)
 
 
 class MPC:
@@ -314,14 +134,20 @@ class MPC:
         Answer a step in closed form when the unconstrained minimiser satisfies every constraint
         (then it is the QP's exact solution; see the module docstring); False calls OSQP always.
         (Unavailable, like the refinement, if the Hessian is numerically not positive definite.)
+    active_set_warm:
+        Before calling OSQP, solve the QP on the previous step's active set (shifted one step,
+        then as it is) and use that solution if it passes the refinement's KKT certificate (see
+        the module docstring). Needs the refinement (``refine=True``); False reproduces the
+        controller without it exactly.
 
     Attributes
     ----------
     n_solves, n_fallbacks:
         Calls of :meth:`solve`, and of those how many applied the safe input.
-    n_shortcut, n_osqp:
-        Steps answered by the shortcut, and by OSQP (used OSQP's refined or accepted iterate);
-        ``n_shortcut + n_osqp + n_fallbacks == n_solves``.
+    n_shortcut, n_warm_active, n_osqp:
+        Steps answered by the shortcut, by the certified active-set warm path, and by OSQP (used
+        OSQP's refined or accepted iterate); ``n_shortcut + n_warm_active + n_osqp + n_fallbacks
+        == n_solves``.
     n_osqp_calls:
         OSQP solves made (``n_osqp`` plus those that ended in a fallback).
     n_inaccurate, n_unrefined, n_rescued:
@@ -329,12 +155,14 @@ class MPC:
         certify (used as OSQP returned them); solves OSQP did not finish whose refined iterate
         was certified optimal and used. All counters are reset by :meth:`reset`.
     last_status:
-        OSQP's status string of the last solve, :data:`SHORTCUT_STATUS` for a shortcut step, or
-        ``"non-finite input"`` / ``"exception: ..."``.
+        OSQP's status string of the last solve, :data:`SHORTCUT_STATUS` for a shortcut step,
+        :data:`WARM_ACTIVE_STATUS` for a warm-path step, or ``"non-finite input"`` /
+        ``"exception: ..."``.
     last_fallback:
         Whether the last :meth:`solve` applied the safe input.
     last_iter, total_iter:
-        ADMM iterations of the last solve (0 for a shortcut) and summed since the last reset.
+        ADMM iterations of the last solve (0 for a shortcut or warm-path step) and summed since
+        the last reset.
     last_solve_time:
         Wall time of the last :meth:`solve` call, seconds (time.perf_counter).
     """
@@ -359,44 +187,19 @@ class MPC:
         accept_inaccurate: bool = True,
         refine: bool = True,
         shortcut: bool = True,
+        active_set_warm: bool = True,
     ) -> None:
-        A = np.asarray(A, dtype=float)
-        B = np.asarray(B, dtype=float)
-        if B.ndim == 1:
-            B = B[:, None]
-        if A.ndim != 2 or A.shape[0] != A.shape[1]:
-            raise ValueError(f"A must be square, got shape {A.shape}")
-        if B.ndim != 2 or B.shape[0] != A.shape[0] or B.shape[1] < 1:
-            raise ValueError(f"B must have shape ({A.shape[0]}, nu >= 1), got {B.shape}")
-        if not (np.isfinite(A).all() and np.isfinite(B).all()):
-            raise ValueError("A and B must be finite")
+        A, B = _check.plant(A, B)
         nx, nu = B.shape
         self.nx, self.nu = nx, nu
-        self.horizon = _horizon(horizon)
-        self.q = _positive("q", q, nx)
-        self.r = _positive("r", r, nu)
-        self.u_min = _vector("u_min", u_min, nu, allow_inf=True)
-        self.u_max = _vector("u_max", u_max, nu, allow_inf=True)
-        if (self.u_min > self.u_max).any():
-            raise ValueError(f"u_min must be <= u_max, got {self.u_min} > {self.u_max}")
-        self.du_max = None if du_max is None else _positive("du_max", du_max, nu, allow_inf=True)
-        self.x_min = None if x_min is None else _vector("x_min", x_min, nx, allow_inf=True)
-        self.x_max = None if x_max is None else _vector("x_max", x_max, nx, allow_inf=True)
-        if self.x_min is not None and self.x_max is not None and (self.x_min > self.x_max).any():
-            raise ValueError(f"x_min must be <= x_max, got {self.x_min} > {self.x_max}")
-        if not (np.isfinite(soft_weight) and soft_weight >= 0):
-            raise ValueError(f"soft_weight must be finite and >= 0, got {soft_weight}")
-        if not (np.isfinite(soft_weight_quad) and soft_weight_quad > 0):
-            raise ValueError(f"soft_weight_quad must be finite and > 0, got {soft_weight_quad}")
-        self.soft_weight = float(soft_weight)
-        self.soft_weight_quad = float(soft_weight_quad)
-        if isinstance(warm_start, bool):
-            warm_start = WarmStart.PREVIOUS if warm_start else WarmStart.COLD
-        try:
-            self.warm_start = WarmStart(warm_start)
-        except ValueError as exc:
-            choices = [w.value for w in WarmStart]
-            raise ValueError(f"warm_start must be one of {choices}, got {warm_start!r}") from exc
+        self.horizon = _check.horizon(horizon)
+        self.q = _check.positive("q", q, nx)
+        self.r = _check.positive("r", r, nu)
+        self.u_min, self.u_max, self.du_max, self.x_min, self.x_max = _check.bounds(
+            nx, nu, u_min, u_max, du_max, x_min, x_max
+        )
+        self.soft_weight, self.soft_weight_quad = _check.soft_weights(soft_weight, soft_weight_quad)
+        self.warm_start = _check.warm_start(warm_start)
         self.accept_inaccurate = bool(accept_inaccurate)
         self.settings = {**DEFAULT_OSQP_SETTINGS, **(settings or {})}
         if self.warm_start is WarmStart.COLD:
@@ -408,7 +211,7 @@ class MPC:
             "x_min": self.x_min, "x_max": self.x_max, "soft_weight": self.soft_weight,
             "soft_weight_quad": self.soft_weight_quad, "settings": dict(self.settings),
             "warm_start": self.warm_start, "accept_inaccurate": self.accept_inaccurate,
-            "refine": refine, "shortcut": shortcut,
+            "refine": refine, "shortcut": shortcut, "active_set_warm": active_set_warm,
         }  # fmt: skip
         n = self.horizon
         F, G = get_prediction(A, B).matrices(n)
@@ -418,20 +221,20 @@ class MPC:
         )  # fmt: skip
         n_u = qp.n_u
         # (P_UU)^-1, shared by the shortcut and the refiner (None: not numerically PD)
-        self._h_inv = _spd_inverse(qp.P[:n_u, :n_u])
+        self._h_inv = spd_inverse(qp.P[:n_u, :n_u])
         self.shortcut = bool(shortcut) and self._h_inv is not None
         self._use_refiner = bool(refine) and self._h_inv is not None
         self._refiner_obj: ActiveSetRefiner | None = None  # built on the first OSQP solve
+        self.active_set_warm = bool(active_set_warm) and self._use_refiner
+        self._warm: ActiveSetWarm | None = None  # built with the refiner
 
         # OSQP-ready vectors (infinite bounds clamped once to OSQP's infinity)
         self._qv = qp.q.copy()
-        self._lv = np.clip(qp.l, -_OSQP_INFTY, _OSQP_INFTY)
-        self._uv = np.clip(qp.u, -_OSQP_INFTY, _OSQP_INFTY)
-        self._solver = _OsqpSession(
-            np.triu(qp.P), self._qv, qp.C, self._lv, self._uv, self.settings
-        )
-        self._box_lo = np.clip(self.u_min, -_OSQP_INFTY, _OSQP_INFTY)
-        self._box_hi = np.clip(self.u_max, -_OSQP_INFTY, _OSQP_INFTY)
+        self._lv = np.clip(qp.l, -OSQP_INFTY, OSQP_INFTY)
+        self._uv = np.clip(qp.u, -OSQP_INFTY, OSQP_INFTY)
+        self._solver = OsqpSession(np.triu(qp.P), self._qv, qp.C, self._lv, self._uv, self.settings)
+        self._box_lo = np.clip(self.u_min, -OSQP_INFTY, OSQP_INFTY)
+        self._box_hi = np.clip(self.u_max, -OSQP_INFTY, OSQP_INFTY)
         self._w = np.empty(qp.data.shape[0])
         self._q_u = self._qv[:n_u]  # view
 
@@ -492,11 +295,14 @@ class MPC:
             self._has_u_prev = False
             self._vu[...] = 0.0
         else:
-            self._vu[...] = np.clip(_vector("u_prev", u_prev, self.nu), self.u_min, self.u_max)
+            u_prev = _check.vector("u_prev", u_prev, self.nu)
+            self._vu[...] = np.clip(u_prev, self.u_min, self.u_max)
             self._has_u_prev = True
         if self._sc is not None:
             self._bound = self._sc.bound if self._has_u_prev else self._sc.bound_free
             self._cur = 0  # which of the two shortcut buffers the next step writes
+        if self._warm is not None:
+            self._warm.reset()
         self._z: np.ndarray | None = None  # warm start for the next OSQP solve (primal, dual)
         self._y: np.ndarray | None = None
         self._z_from_plan = False  # the last success was a shortcut: warm start from its plan
@@ -504,6 +310,7 @@ class MPC:
         self._plan_age = 0
         self.n_solves = 0
         self.n_shortcut = 0
+        self.n_warm_active = 0
         self.n_osqp = 0
         self.n_osqp_calls = 0
         self.n_fallbacks = 0
@@ -572,6 +379,8 @@ class MPC:
             if nz > n_u:
                 p_inv.flat[n_u * (nz + 1) :: nz + 1] = 0.5 / self.soft_weight_quad
             self._refiner_obj = ActiveSetRefiner(qp.P, qp.C, p_inv=p_inv)
+            if self.active_set_warm:
+                self._warm = ActiveSetWarm(self._refiner_obj, qp.row_blocks)
         return self._refiner_obj
 
     def _as_state(self, x: ArrayLike) -> np.ndarray:
@@ -581,7 +390,8 @@ class MPC:
         return arr
 
     def _step(self, t0: float) -> np.ndarray:
-        """One step on the filled ``v``: the shortcut if it applies, else OSQP, else fallback."""
+        """One step on the filled ``v``: the shortcut if it applies, else the QP (warm path or
+        OSQP), else fallback."""
         self.n_solves += 1
         sc = self._sc
         v = self._v
@@ -604,6 +414,8 @@ class MPC:
                 self.last_iter = 0
                 self.last_status = SHORTCUT_STATUS
                 self.last_fallback = False
+                if self._warm is not None:
+                    self._warm.clear()  # its active set is the shortcut's own: no guess
                 self._vu[...] = u
                 self._has_u_prev = True
                 self._bound = sc.bound
@@ -637,7 +449,7 @@ class MPC:
         else:
             z, y = self._z, self._y
         if self.warm_start is WarmStart.SHIFT:
-            return _shift(z, qp.var_blocks), _shift(y, qp.row_blocks)
+            return shift_blocks(z, qp.var_blocks), shift_blocks(y, qp.row_blocks)
         return z, y
 
     def _update_vectors(self) -> None:
@@ -658,11 +470,30 @@ class MPC:
             self._uv[: self.nu] = hi
 
     def _solve_qp(self) -> np.ndarray:
+        """A step the shortcut did not answer: the certified warm path, else OSQP."""
+        try:
+            self._update_vectors()
+        except Exception as exc:  # noqa: BLE001 - the policy is to never raise here
+            self.n_osqp_calls += 1  # (counted as a failed OSQP solve, as it always was)
+            return self._fallback(f"exception: {exc!r}")
+        warm = self._warm
+        if warm is not None and warm.ready:
+            try:
+                sol = warm.solve(self._qv, self._lv, self._uv)
+            except Exception:  # noqa: BLE001 - e.g. a LinAlgError: leave the step to OSQP
+                sol = None
+            if sol is not None:
+                self.n_warm_active += 1
+                self.last_iter = 0
+                self.last_status = WARM_ACTIVE_STATUS
+                return self._accept(sol[0], sol[1], None)
+        return self._solve_osqp()
+
+    def _solve_osqp(self) -> np.ndarray:
         qp = self._qp
         solver = self._solver
         self.n_osqp_calls += 1
         try:
-            self._update_vectors()
             if qp.bounds_vary:
                 solver.update(q=self._qv, l=self._lv, u=self._uv)
             else:
@@ -679,7 +510,7 @@ class MPC:
             return self._fallback(f"exception: {exc!r}")
         self.last_iter = n_iter
         self.total_iter += n_iter
-        accepted = status == _SOLVED or (self.accept_inaccurate and status == _INACCURATE)
+        accepted = status == SOLVED or (self.accept_inaccurate and status == INACCURATE)
         z_ok = z.shape == qp.q.shape and bool(np.isfinite(z).all())
         y_ok = y.shape == qp.l.shape and bool(np.isfinite(y).all())
         refined = None
@@ -698,14 +529,26 @@ class MPC:
             return self._fallback(f"{self.last_status} (non-finite iterate)")
         else:
             self.n_unrefined += int(refiner is not None)
-        self.n_inaccurate += int(accepted and status == _INACCURATE)
+        self.n_inaccurate += int(accepted and status == INACCURATE)
         self.n_osqp += 1
+        return self._accept(z, y if y_ok else None, refined is not None)
+
+    def _accept(self, z: np.ndarray, y: np.ndarray | None, certified: bool | None) -> np.ndarray:
+        """Make ``(z, y)`` the step's solution (and the next warm start); return u_k. Its
+        active set is the next step's guess if ``certified`` (None: the warm path's own, already
+        recorded), forgotten if False."""
         self._z = z
-        self._y = y if y_ok else None
+        self._y = y
         self._z_from_plan = False
-        self._plan = z[: qp.n_u].reshape(self.horizon, self.nu)
+        self._plan = z[: self._qp.n_u].reshape(self.horizon, self.nu)
         self._plan_age = 0
         self.last_fallback = False
+        warm = self._warm
+        if warm is not None and certified is not None:
+            if certified:
+                warm.remember(y)
+            else:
+                warm.clear()
         lo, hi = self._first_move_box()
         return np.minimum(np.maximum(self._plan[0], lo), hi)
 
@@ -715,6 +558,8 @@ class MPC:
         self.last_fallback = True
         self.last_status = reason
         self._plan_age += 1
+        if self._warm is not None:
+            self._warm.clear()
         if self._plan is not None and self._plan_age < self.horizon:
             u = self._plan[self._plan_age]
         elif self._has_u_prev:

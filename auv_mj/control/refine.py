@@ -111,6 +111,21 @@ class ActiveSetRefiner:
         self._cache[key] = entry
         return entry
 
+    @property
+    def p_inv(self) -> np.ndarray:
+        """``P^-1`` (read-only use)."""
+        return self._p_inv
+
+    @property
+    def p_inv_ct(self) -> np.ndarray:
+        """``P^-1 C^T`` (read-only use)."""
+        return self._p_inv_ct
+
+    @property
+    def C(self) -> np.ndarray:
+        """The constraint matrix (read-only use)."""
+        return self._C
+
     def refine(
         self,
         q: np.ndarray,

@@ -150,7 +150,7 @@ def plant_section(value: Any, at: At) -> PlantOptions:
 
 
 _MPC_KEYS = {"fin_limit_deg", "du_max_deg", "state_bounds", "model_method", "model_speed",
-             "osqp", "shortcut"}
+             "osqp", "shortcut", "active_set_warm"}
 
 
 def mpc_section(value: Any, at: At) -> MPCOptions:
@@ -167,8 +167,9 @@ def mpc_section(value: Any, at: At) -> MPCOptions:
                                      ("analytic", "numeric"))
     if "model_speed" in m and m["model_speed"] is not None:
         kw["model_speed"] = number(m["model_speed"], at.key(m, "model_speed"), positive=True)
-    if "shortcut" in m:
-        kw["shortcut"] = boolean(m["shortcut"], at.key(m, "shortcut"))
+    for key in ("shortcut", "active_set_warm"):
+        if key in m:
+            kw[key] = boolean(m[key], at.key(m, key))
     if "osqp" in m:
         kw["osqp"] = dict(mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {})))
     if "state_bounds" in m:
