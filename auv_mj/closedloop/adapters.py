@@ -152,7 +152,7 @@ class MujocoAdapter:
         speed = np.linalg.norm(s.nu[:, :3], axis=1)
         for i in np.flatnonzero(active & (speed > self._speed_bound)):
             bad.setdefault(int(i), "speed beyond a sane bound")
-        warnings = sum(self.plant.warning_counts().values())
+        warnings = self.plant.warning_total()
         if warnings > self._warnings:
             self._warnings = warnings
             if not bad:  # a warning no state check explains: every active vehicle is suspect

@@ -190,7 +190,6 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
     reason = [""] * n
     active = np.ones(n, dtype=bool)
     delay = plant.input_delay_steps
-    queue = {p: np.zeros((delay + 1, n)) for p in planes}  # queue[p][0] is applied now
     noise = _noise(plant, planes, nx, n)
 
     for ctrl in mpcs:
@@ -213,12 +212,9 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
                 m = mpcs[i][p]
                 u[i] = m.solve(xm[i], ref[k + 1:k + 1 + m.horizon])[0]
             command[p][k] = u
-            q = queue[p]
-            q[-1] = u
-            applied[p][k] = q[0]
-        adapter.apply_and_advance({p: queue[p][0] for p in planes})
-        for p in planes:
-            queue[p] = np.roll(queue[p], -1, axis=0)
+            # the input delay: what reaches the fins now was decided `delay` samples ago
+            applied[p][k] = command[p][k - delay] if k >= delay else 0.0
+        adapter.apply_and_advance({p: applied[p][k] for p in planes})
         bad = adapter.check(active)
         if bad:
             ids = sorted(bad)

@@ -248,6 +248,10 @@ class MujocoPlant:
         acts[~np.isfinite(acts)] = 0.0
         d.act[self._act_idx[mask]] = acts
 
+    def warning_total(self) -> int:
+        """Number of MuJoCo warnings since the last reset (cheap: for per-step health checks)."""
+        return int(self.data.warning.number.sum())
+
     def warning_counts(self) -> dict[str, int]:
         """MuJoCo warnings raised since the last reset, by name (only those that occurred)."""
         out = {}
