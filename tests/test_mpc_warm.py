@@ -348,7 +348,7 @@ def test_option_off_pickling_and_availability():
         clone = pickle.loads(pickle.dumps(mpc))
         assert mpc.active_set_warm is flag and clone.active_set_warm is flag
         x = np.zeros(3)
-        for k in range(60):
+        for _ in range(60):
             ref = [0.0, 0.0, STEP]
             u = mpc.solve(x, ref)
             np.testing.assert_array_equal(clone.solve(x, ref), u)

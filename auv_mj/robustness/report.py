@@ -117,7 +117,7 @@ def aggregate(cfg: RobustnessConfig, records: Sequence[Mapping[str, Any]]) -> di
                 stats[c][cond] = entry
             if cfg.linear:
                 lin = stats[c]["linear"]
-                for cond, entry in stats[c].items():
+                for entry in stats[c].values():
                     deg = {"fitness": _pct(entry["fitness"]["median"], lin["fitness"]["median"])}
                     for p in planes:
                         pre = f"{p}." if len(planes) > 1 else ""
