@@ -104,6 +104,7 @@ def run_record(task: RunTask, cfg: ExperimentConfig, result, best, episode, n_ep
         "nit": int(result.nit),
         "episodes": int(n_episodes),
         "message": res.get("message"),
+        "diagnostics": res.get("diagnostics", {}),
         "history": res.get("history"),
         "wall_time_s": wall,
     }

@@ -255,6 +255,11 @@ class Algorithm(ABC):
         """Fitness of the current population (+inf for non-finite or unevaluated)."""
         return np.array(self._fitness, dtype=float)
 
+    @property
+    def diagnostics(self) -> dict[str, Any]:
+        """Algorithm-specific counters copied into the result (e.g. IBKA's lens acceptances)."""
+        return dict(getattr(self, "_diagnostics", {}))
+
     def ask(self) -> np.ndarray:
         """Next batch of candidates, shape (k, dim), internal coordinates. Repeats until told."""
         if self._pending is None:

@@ -118,6 +118,8 @@ class BKA(Algorithm):
         o, rng, T = self.options, self.rng, max(self.max_iter, 1)
         r_run = rng.random() if o.r_per_run else 0.0  # the reference draws r before initialisation
         X = self._initial_population()
+        if self.lens:
+            self._diagnostics = {"lens_evaluations": 0, "lens_accepted": 0}
         F = yield X
         self._fitness = F
         yield ITERATION_END
@@ -137,8 +139,10 @@ class BKA(Algorithm):
                 mid = self.upper + self.lower
                 z = self._clip(mid / 2 + mid / (2 * k) - X[b] / k)
                 fz = yield z[None, :]
+                self._diagnostics["lens_evaluations"] += 1
                 if fz[0] < F[b]:
                     X[b], F[b] = z, fz[0]
+                    self._diagnostics["lens_accepted"] += 1
             yield ITERATION_END
 
     @staticmethod

@@ -148,6 +148,7 @@ def minimize(
             max_evals=max_evals,
             seed=seed,
             space=space.to_dict(),
+            diagnostics=alg.diagnostics,
         )
 
     def record(it: int, complete: bool) -> None:

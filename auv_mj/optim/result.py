@@ -49,6 +49,7 @@ class OptimizeResult:
     max_evals: int | None = None
     seed: int | None = None
     space: dict[str, Any] = field(default_factory=dict)
+    diagnostics: dict[str, Any] = field(default_factory=dict)  # algorithm-specific counters
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable dict; non-finite floats (inf) become None."""

@@ -124,6 +124,7 @@ def experiment_claims(cfg: ExperimentConfig, summary: Mapping[str, Any]) -> dict
         "ranking_equal_iterations": ranking(summary, "equal_iterations"),
         "ranking_equal_evaluations": ranking(summary, "equal_evaluations_stats"),
         "equal_evaluations": summary.get("equal_evaluations"),
+        "lens": (summary.get("diagnostics") or {}).get("ibka") or None,
     }
 
 
@@ -165,6 +166,14 @@ def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
                 r = imp[key]
                 lines.append(f"| {label} | {_p(r['IAE'])} | {_p(r['ITAE'])} | "
                              f"{_p(r.get('fitness'))} | {_yes(imp[verdict])} |")
+            lines.append("")
+        lens = c.get("lens")
+        if lens and lens.get("lens_evaluations"):
+            lines.append(f"IBKA's lens-opposition point replaced the leader in "
+                         f"{lens['lens_accepted']} of {lens['lens_evaluations']} iterations "
+                         f"({100.0 * lens['lens_accepted'] / lens['lens_evaluations']:.1f} %) over "
+                         f"all runs: where it never does, IBKA is BKA plus one wasted evaluation "
+                         f"per iteration.")
             lines.append("")
         for key, label in (("ranking_equal_iterations", "equal iterations (the paper's)"),
                            ("ranking_equal_evaluations",

@@ -77,7 +77,17 @@ def summarize(runs: Sequence[Mapping[str, Any]], baseline: Mapping[str, Any] | N
         out["equal_evaluations_stats"]["ranksum_vs_ibka"] = stats.ranksum_vs(at_eq, reference=ref)
     out["best_runs"] = {a: _best_run(g) for a, g in groups.items()}
     out["run_metrics"] = {a: [r.get("metrics") for r in g] for a, g in groups.items()}
+    out["diagnostics"] = {a: _sum_diagnostics(g) for a, g in groups.items()}
     return out
+
+
+def _sum_diagnostics(group: Sequence[Mapping[str, Any]]) -> dict[str, int]:
+    """Algorithm counters summed over runs (e.g. how often IBKA's lens point replaced the leader)."""
+    total: dict[str, int] = {}
+    for r in group:
+        for k, v in (r.get("diagnostics") or {}).items():
+            total[k] = total.get(k, 0) + int(v)
+    return total
 
 
 def _best_run(group: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
