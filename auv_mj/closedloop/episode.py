@@ -260,9 +260,11 @@ def _result(scenario: Scenario, plant: PlantOptions, controller: Controller, tr:
         out = states[:, spec.output_index] * spec.display_scale
         cmd = tr.command[p][:k, i]
         if k >= 1:
-            m = compute_metrics(t, ref, out, np.degrees(cmd), scenario.ts, step=lp.reference.is_step,
-                                y_ss=float(lp.reference(np.array([scenario.duration]))[0]) * spec.display_scale
-                                if lp.reference.is_step else None)
+            # y_ss: the step's final value, even for a run that stopped before reaching it
+            y_ss = (float(lp.reference(np.array([scenario.duration]))[0]) * spec.display_scale
+                    if lp.reference.is_step else None)
+            m = compute_metrics(t, ref, out, np.degrees(cmd), scenario.ts,
+                                step=lp.reference.is_step, y_ss=y_ss)
         else:
             m = Metrics(math.inf, math.inf, math.inf, math.inf)
         loops[p] = LoopTrace(p, spec.display_unit, ref, out, states, cmd, tr.applied[p][:k, i], m,
