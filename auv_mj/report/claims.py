@@ -191,3 +191,25 @@ def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
                          f"worse than {', '.join(r['significantly_worse_than']) or 'none'} ({ps}).")
             lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def claims_overview(claims: Sequence[Mapping[str, Any]]) -> str:
+    """One row per experiment: IBKA against the baseline, its rank, the best algorithm."""
+    lines = ["# Overview", "",
+             "| experiment | plant | speed (m/s) | IBKA fitness vs baseline (best / median run) | "
+             "IAE (best run) | ITAE (best run) | claim 1 | first by median (equal iterations) | "
+             "IBKA first? | IBKA lens accepted |", "|" + "---|" * 10]
+    for c in claims:
+        imp = c.get("improvement") or {}
+        best, med = imp.get("best_run", {}), imp.get("median_run", {})
+        r = c.get("ranking_equal_iterations")
+        lens = c.get("lens") or {}
+        first = r["order_by_median"].split(" < ")[0] if r else "-"
+        ibka_first = _first(r, "median") if r else "-"
+        lens_txt = (f"{lens.get('lens_accepted', 0)}/{lens.get('lens_evaluations')}"
+                    if lens.get("lens_evaluations") else "-")
+        lines.append(f"| {c['experiment']} | {c['plant']} | {c['speed']:g} | "
+                     f"{_p(best.get('fitness'))} / {_p(med.get('fitness'))} | {_p(best.get('IAE'))} | "
+                     f"{_p(best.get('ITAE'))} | {_yes(imp.get('holds_best_run')) if imp else '-'} | "
+                     f"{first} | {ibka_first} | {lens_txt} |")
+    return "\n".join(lines) + "\n"

@@ -31,7 +31,7 @@ from auv_mj.errors import InputError
 from auv_mj.experiment.config import ExperimentConfig, build_config
 from auv_mj.experiment.store import ResultStore, write_text_atomic
 from auv_mj.report import stats
-from auv_mj.report.claims import experiment_claims, render_claims
+from auv_mj.report.claims import claims_overview, experiment_claims, render_claims
 
 REFERENCE = "ibka"
 
@@ -260,11 +260,18 @@ def build_report(root: str | Path, cfg: ExperimentConfig | None = None) -> dict[
 
 
 def experiment_dirs(root: str | Path) -> list[Path]:
-    """The experiment folders at ``root``: itself, or its variant sub-folders."""
+    """The experiment folders at ``root``: itself, its variant sub-folders, or (a folder of several
+    configs' results, e.g. ``results/``) their variant sub-folders, two levels down."""
     root = Path(root)
     if (root / "config.yaml").exists():
         return [root]
-    subs = sorted(p for p in root.iterdir() if (p / "config.yaml").exists()) if root.is_dir() else []
+    subs = []
+    if root.is_dir():
+        for p in sorted(root.iterdir()):
+            if (p / "config.yaml").exists():
+                subs.append(p)
+            elif p.is_dir():
+                subs += sorted(q for q in p.iterdir() if (q / "config.yaml").exists())
     if not subs:
         raise InputError(f"{root}: no experiment results here (no config.yaml in it or its folders)")
     return subs
@@ -277,7 +284,8 @@ def build_reports(root: str | Path) -> list[dict[str, Any]]:
     dirs = experiment_dirs(root)
     summaries = [build_report(d) for d in dirs]
     if len(dirs) > 1 or dirs[0] != root:
-        write_text_atomic(root / "claims.md", render_claims([s["claims"] for s in summaries]))
+        claims = [s["claims"] for s in summaries]
+        write_text_atomic(root / "claims.md", claims_overview(claims) + "\n" + render_claims(claims))
         write_text_atomic(root / "summary.md", overview(summaries))
     return summaries
 
