@@ -21,6 +21,7 @@ import concurrent.futures as cf
 import multiprocessing as mp
 import os
 import queue as queue_mod
+import threading
 import time
 import uuid
 from collections.abc import Callable, Sequence
@@ -42,7 +43,7 @@ def _single_threaded_children() -> None:
 
 
 class _QueueProgress:
-    """Picklable progress reporter that puts (key, nfev) on a queue (a Manager or Dask queue)."""
+    """Picklable progress reporter that puts (key, nfev) on a queue (a process or Dask queue)."""
 
     def __init__(self, q: Any):
         self.q = q
@@ -54,8 +55,26 @@ class _QueueProgress:
             pass
 
 
-def _execute_with_queue(task: RunTask, q: Any) -> dict:
-    return execute(task, _QueueProgress(q))
+_WORKER_QUEUE: Any = None  # the progress queue of a local pool worker (set by its initializer)
+
+
+def _init_local_worker(parent_pid: int, q: Any) -> None:
+    """Pool worker start-up: keep the progress queue, and exit if the main process dies."""
+    global _WORKER_QUEUE
+    _WORKER_QUEUE = q
+    threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
+
+
+def _exit_with_parent(parent_pid: int, poll_s: float = 1.0) -> None:
+    # a killed main process leaves its workers to init (their parent changes): do not linger
+    while True:
+        time.sleep(poll_s)
+        if os.getppid() != parent_pid:
+            os._exit(1)
+
+
+def _execute_local(task: RunTask) -> dict:
+    return execute(task, _QueueProgress(_WORKER_QUEUE))
 
 
 def _execute_dask(task: RunTask, queue_name: str) -> dict:
@@ -79,12 +98,13 @@ def run_local(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn
     ctx = mp.get_context("spawn")
     pending = {t.key: t for t in tasks}
     restarts = 0
-    with ctx.Manager() as manager:
-        progress_q = manager.Queue()
+    progress_q = ctx.Queue()
+    try:
         while pending:
             pool = cf.ProcessPoolExecutor(max_workers=max(1, min(workers, len(pending))),
-                                          mp_context=ctx)
-            futures = {pool.submit(_execute_with_queue, t, progress_q): t for t in pending.values()}
+                                          mp_context=ctx, initializer=_init_local_worker,
+                                          initargs=(os.getpid(), progress_q))
+            futures = {pool.submit(_execute_local, t): t for t in pending.values()}
             broken = False
             try:
                 not_done = set(futures)
@@ -116,6 +136,9 @@ def run_local(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn
                     raise RuntimeError(f"worker processes died {restarts} times; "
                                        f"{len(pending)} run(s) left (finished runs are saved)")
         _drain(progress_q, on_progress)
+    finally:
+        progress_q.close()
+        progress_q.join_thread()
 
 
 def _terminate(pool: cf.ProcessPoolExecutor) -> None:

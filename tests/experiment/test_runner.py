@@ -164,3 +164,39 @@ def test_store_writes_atomically(tmp_path):
     (path,) = list(tmp_path.glob("runs/x/*.json"))
     assert json.loads(path.read_text())["value"] is None
     assert not list(tmp_path.glob("runs/x/.*"))
+
+
+def _children(pid: int) -> list[int]:
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True)
+    return [int(p) for p in out.stdout.split()]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    return not (stat.exists() and stat.read_text().split()[2] == "Z")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc").exists(), reason="needs /proc")
+def test_killed_main_process_leaves_no_workers_behind(tiny_config, tmp_path):
+    tiny_config.write_text(tiny_config.read_text().replace("runs: 3", "runs: 20"))
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen([sys.executable, "-m", "auv_mj.cli", "run", str(tiny_config), "--out",
+                             str(out), "--workers", "2", "--no-progress"], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(out.glob("runs/*/run_*.json")):
+        time.sleep(0.1)
+    workers = _children(proc.pid)
+    assert workers, "no worker processes found"
+    proc.kill()
+    proc.wait(10)
+    deadline = time.time() + 15
+    while time.time() < deadline and any(_alive(p) for p in workers):
+        time.sleep(0.2)
+    assert not [p for p in workers if _alive(p)], "worker processes outlived the killed run"
