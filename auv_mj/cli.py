@@ -293,6 +293,7 @@ def _add_robustness(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--backend", choices=["local", "dask", "serial"], default="local")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (with --backend dask)")
+    p.add_argument("--resume", action="store_true", help="finish the chunks missing in --out")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -302,7 +303,8 @@ def _run_robustness(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers must be >= 1, got {args.workers}")
     out = run_robustness(args.config, args.out, workers=args.workers, backend=args.backend,
-                         scheduler=args.scheduler, progress=False if args.no_progress else None)
+                         scheduler=args.scheduler, progress=False if args.no_progress else None,
+                         resume=args.resume)
     print(f"auv-mj: results in {out}", file=sys.stderr)
     return 0
 

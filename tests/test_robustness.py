@@ -286,3 +286,20 @@ def test_shipped_study_configs_are_valid():
     variants = {c.name: c for c in load_config(ROOT / "experiments" / "robust_tuning.yaml")}
     assert variants["robust_tuning/robust"].robust is not None
     assert variants["robust_tuning/nominal"].robust is None
+
+
+def test_interrupted_study_resumes_to_the_same_results(tmp_path):
+    """Finished chunks are on disk at once; --resume runs only the missing ones."""
+    cfg = tiny(tmp_path, outputs=False)
+    full = run_robustness(cfg, tmp_path / "full", backend="serial", progress=False)
+    chunks = sorted((full / "chunks").glob("*.json"))
+    assert chunks
+    part = tmp_path / "part"
+    run_robustness(cfg, part, backend="serial", progress=False)
+    with pytest.raises(InputError, match="--resume"):
+        run_robustness(cfg, part, backend="serial", progress=False)
+    # as if interrupted: some chunks never finished
+    for path in sorted((part / "chunks").glob("*.json"))[::2]:
+        path.unlink()
+    run_robustness(cfg, part, backend="serial", progress=False, resume=True)
+    assert _runs(part) == _runs(full)

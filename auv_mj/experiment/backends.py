@@ -1,6 +1,8 @@
-"""Where tuning runs execute: in-process, in a local process pool, or on a Dask cluster.
+"""Where tasks execute: in-process, in a local process pool, or on a Dask cluster.
 
-Every backend takes the same list of :class:`~auv_mj.experiment.tasks.RunTask` and calls
+Tasks are picklable objects with a ``key``; ``execute(task, progress) -> result`` is a module-level
+function (default: a tuning run, :func:`auv_mj.experiment.tasks.execute`; the robustness study
+passes its chunk runner). Every backend takes the same list of tasks and calls
 ``on_done(task, record)`` in the main process as each run finishes (the runner writes the record to
 disk there, so a cluster needs no shared file system), and ``on_progress(key, nfev)`` as runs
 advance. A run is a pure function of its task, so the backend and the number of workers never
@@ -73,26 +75,30 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 1.0) -> None:
             os._exit(1)
 
 
-def _execute_local(task: RunTask) -> dict:
-    return execute(task, _QueueProgress(_WORKER_QUEUE))
+ExecuteFn = Callable[[Any, ProgressFn | None], Any]
 
 
-def _execute_dask(task: RunTask, queue_name: str) -> dict:
+def _execute_local(fn: ExecuteFn, task: Any) -> Any:
+    return fn(task, _QueueProgress(_WORKER_QUEUE))
+
+
+def _execute_dask(fn: ExecuteFn, task: Any, queue_name: str) -> Any:
     from distributed import Queue
 
-    return execute(task, _QueueProgress(Queue(queue_name)))
+    return fn(task, _QueueProgress(Queue(queue_name)))
 
 
 def run_serial(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn, *,
-               workers: int = 1, scheduler: str | None = None) -> None:
-    """Run in this process, one run after the other."""
+               workers: int = 1, scheduler: str | None = None,
+               execute: ExecuteFn = execute) -> None:
+    """Run in this process, one task after the other."""
     for task in tasks:
         on_done(task, execute(task, on_progress))
 
 
 def run_local(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn, *,
               workers: int, scheduler: str | None = None, max_restarts: int = 3,
-              poll_s: float = 0.2) -> None:
+              poll_s: float = 0.2, execute: ExecuteFn = execute) -> None:
     """Run on a local process pool; rebuild the pool if a worker dies."""
     _single_threaded_children()
     ctx = mp.get_context("spawn")
@@ -104,7 +110,7 @@ def run_local(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn
             pool = cf.ProcessPoolExecutor(max_workers=max(1, min(workers, len(pending))),
                                           mp_context=ctx, initializer=_init_local_worker,
                                           initargs=(os.getpid(), progress_q))
-            futures = {pool.submit(_execute_local, t): t for t in pending.values()}
+            futures = {pool.submit(_execute_local, execute, t): t for t in pending.values()}
             broken = False
             try:
                 not_done = set(futures)
@@ -157,7 +163,8 @@ def _drain(q: Any, on_progress: ProgressFn) -> None:
 
 
 def run_dask(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn, *,
-             workers: int, scheduler: str | None, poll_s: float = 0.2) -> None:
+             workers: int, scheduler: str | None, poll_s: float = 0.2,
+             execute: ExecuteFn = execute) -> None:
     """Run on a Dask cluster (``scheduler`` address) or on a local cluster started here."""
     try:
         from distributed import Client, LocalCluster, Queue
@@ -177,8 +184,9 @@ def run_dask(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn,
     name = f"auv-mj-progress-{uuid.uuid4().hex}"
     progress_q = Queue(name, client=client)
     try:
-        futures = {client.submit(_execute_dask, t, name, key=f"auv-mj-{uuid.uuid4().hex}-{t.key}",
-                                 pure=False, retries=2): t for t in tasks}
+        futures = {client.submit(_execute_dask, execute, t, name,
+                                 key=f"auv-mj-{uuid.uuid4().hex}-{t.key}", pure=False, retries=2): t
+                   for t in tasks}
         not_done = list(futures)
         while not_done:
             done = [f for f in not_done if f.done()]
@@ -208,9 +216,9 @@ _RUNNERS: dict[str, Callable[..., None]] = {"serial": run_serial, "local": run_l
                                              "dask": run_dask}
 
 
-def run_tasks(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn, *,
+def run_tasks(tasks: Sequence[Any], on_done: DoneFn, on_progress: ProgressFn, *,
               backend: str = "local", workers: int | None = None,
-              scheduler: str | None = None) -> None:
+              scheduler: str | None = None, execute: ExecuteFn = execute) -> None:
     """Dispatch to a backend. ``workers`` None: all cores (local, dask local cluster)."""
     runner = _RUNNERS.get(backend)
     if runner is None:
@@ -222,4 +230,4 @@ def run_tasks(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn
         raise InputError("--scheduler needs --backend dask")
     if not tasks:
         return
-    runner(tasks, on_done, on_progress, workers=n, scheduler=scheduler)
+    runner(tasks, on_done, on_progress, workers=n, scheduler=scheduler, execute=execute)

@@ -6,19 +6,16 @@ The chunks are fixed by the config (``chunk_size``), a chunk carries the resolve
 rebuilds its samples from the seed, so the numbers are the same whatever the backend and the number
 of workers.
 
-Backends: ``serial`` (in this process; also ``local`` with one worker), ``local`` (a process pool
-started with ``spawn``; a pool whose worker died is rebuilt and the unfinished chunks resubmitted)
-and ``dask`` (``dask.distributed``: the cluster at ``scheduler``, or a local cluster).
+Backends are the experiment runner's (:mod:`auv_mj.experiment.backends`): ``serial``, ``local`` (a
+spawn process pool, rebuilt if a worker dies; workers exit if the main process dies) and ``dask``.
+Each finished chunk is written to ``DIR/chunks/`` at once; ``resume`` skips the chunks on disk.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import dataclasses
 import json
 import math
-import multiprocessing as mp
-import os
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -29,8 +26,6 @@ from auv_mj.errors import InputError
 from auv_mj.perturbations import evaluate_plant_set, fin_saturation
 from auv_mj.robustness.config import RobustnessConfig, load_study_config, rebuild
 
-BACKENDS = ("local", "dask", "serial")
-_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -113,99 +108,37 @@ def run_record(study: str, controller: str, sample, ep, limit_rad: float,
     }
 
 
-# ---- backends ------------------------------------------------------------------------------------
-DoneFn = Callable[[ChunkTask, list], None]
+# ---- execution -----------------------------------------------------------------------------------
+def execute_chunk_task(task: ChunkTask, progress: Any = None) -> list[dict[str, Any]]:
+    """:func:`execute_chunk` with the ``execute(task, progress)`` signature of the backends."""
+    return execute_chunk(task)
 
 
-def _single_threaded_children() -> None:
-    for var in _THREAD_VARS:
-        os.environ.setdefault(var, "1")
+def chunk_path(root: Path, task: ChunkTask) -> Path:
+    return root / "chunks" / (task.key.replace("/", "__") + ".json")
 
 
-def run_serial(tasks: Sequence[ChunkTask], on_done: DoneFn, *, workers: int = 1,
-               scheduler: str | None = None) -> None:
-    for t in tasks:
-        on_done(t, execute_chunk(t))
-
-
-def run_local(tasks: Sequence[ChunkTask], on_done: DoneFn, *, workers: int,
-              scheduler: str | None = None, max_restarts: int = 3) -> None:
-    """A spawn process pool; rebuilt (unfinished chunks resubmitted) if a worker dies."""
-    _single_threaded_children()
-    ctx = mp.get_context("spawn")
-    pending = {t.key: t for t in tasks}
-    restarts = 0
-    while pending:
-        pool = cf.ProcessPoolExecutor(max_workers=max(1, min(workers, len(pending))),
-                                      mp_context=ctx)
-        futures = {pool.submit(execute_chunk, t): t for t in pending.values()}
-        broken = False
+def _load_finished(root: Path, tasks: Sequence[ChunkTask], chash: str, resume: bool
+                   ) -> dict[str, list[dict[str, Any]]]:
+    """Chunks already on disk (for this config), by key; refuse to mix configs or to overwrite."""
+    done: dict[str, list[dict[str, Any]]] = {}
+    files = list((root / "chunks").glob("*.json")) if (root / "chunks").exists() else []
+    if files and not resume:
+        raise InputError(f"{root} already holds finished chunks; pass --resume to finish the "
+                         f"missing ones, or choose another --out")
+    for task in tasks:
+        path = chunk_path(root, task)
+        if not path.exists():
+            continue
         try:
-            for fut in cf.as_completed(futures):
-                task = futures[fut]
-                try:
-                    records = fut.result()
-                except cf.process.BrokenProcessPool:
-                    broken = True
-                    break
-                pending.pop(task.key, None)
-                on_done(task, records)
-        except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
-        pool.shutdown(wait=not broken, cancel_futures=True)
-        if broken:
-            restarts += 1
-            if restarts > max_restarts:
-                raise RuntimeError(f"worker processes died {restarts} times; {len(pending)} "
-                                   f"chunk(s) left")
-
-
-def run_dask(tasks: Sequence[ChunkTask], on_done: DoneFn, *, workers: int,
-             scheduler: str | None) -> None:
-    """A Dask cluster (``scheduler``) or a local cluster of ``workers`` processes."""
-    try:
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError:  # pragma: no cover - declared dependency
-        raise InputError("the dask backend needs dask[distributed]") from None
-    _single_threaded_children()
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    else:
-        try:
-            client = Client(scheduler, timeout="20s")
-        except OSError as exc:
-            raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
-    try:
-        futures = {client.submit(execute_chunk, t, pure=False, retries=2): t for t in tasks}
-        for fut in as_completed(list(futures)):
-            on_done(futures[fut], fut.result())
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-_RUNNERS = {"serial": run_serial, "local": run_local, "dask": run_dask}
-
-
-def run_chunks(tasks: Sequence[ChunkTask], on_done: DoneFn, *, backend: str = "local",
-               workers: int | None = None, scheduler: str | None = None) -> None:
-    runner = _RUNNERS.get(backend)
-    if runner is None:
-        raise InputError(f"unknown backend {backend!r}; expected one of {list(BACKENDS)}")
-    n = workers if workers is not None else (os.cpu_count() or 1)
-    if n < 1:
-        raise InputError(f"--workers must be >= 1, got {n}")
-    if scheduler is not None and backend != "dask":
-        raise InputError("--scheduler needs --backend dask")
-    if backend == "local" and n == 1:
-        runner = run_serial
-    if tasks:
-        runner(tasks, on_done, workers=n, scheduler=scheduler)
+            data = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            continue
+        if data.get("config_hash") != chash:
+            raise InputError(f"{root} holds results of a different study config; choose another "
+                             f"--out or remove the folder")
+        done[task.key] = data["records"]
+    return done
 
 
 # ---- the study -----------------------------------------------------------------------------------
@@ -219,14 +152,19 @@ def _order(cfg: RobustnessConfig) -> Callable[[Mapping[str, Any]], tuple]:
 
 def run_robustness(config: str | Path | RobustnessConfig, out: str | Path | None = None, *,
                    workers: int | None = None, backend: str = "local",
-                   scheduler: str | None = None, progress: bool | None = None) -> Path:
+                   scheduler: str | None = None, progress: bool | None = None,
+                   resume: bool = False) -> Path:
     """Run a robustness study (a config file or a loaded config) and write its report to ``out``
     (default ``results/<config name>``); return the folder.
 
     This is the ``auv-mj robustness CONFIG.yaml [--out DIR] [--workers N] [--backend
-    local|dask]`` command. Bad input raises :class:`~auv_mj.errors.InputError`.
+    local|dask] [--resume]`` command. Each finished chunk is written at once (atomically) to
+    ``DIR/chunks/``; with ``resume`` the chunks on disk are kept and only the missing ones run, so
+    an interrupted study loses nothing that was finished. Bad input raises
+    :class:`~auv_mj.errors.InputError`.
     """
-    from auv_mj.experiment.store import write_text_atomic
+    from auv_mj.experiment.backends import run_tasks
+    from auv_mj.experiment.store import config_hash, write_json_atomic, write_text_atomic
     from auv_mj.experiment.yamlio import dump_yaml
     from auv_mj.robustness.report import write_report
 
@@ -235,21 +173,28 @@ def run_robustness(config: str | Path | RobustnessConfig, out: str | Path | None
     if root.exists() and not root.is_dir():
         raise InputError(f"--out {root}: is a file")
     tasks = plan_chunks(cfg)
-    total = sum((t.stop - t.start) * len(cfg.study(t.study).controllers) for t in tasks)
+    chash = config_hash(json.loads(json.dumps(cfg.data)))
+    finished = _load_finished(root, tasks, chash, resume)
+    todo = [t for t in tasks if t.key not in finished]
+    n_runs = {t.key: (t.stop - t.start) * len(cfg.study(t.study).controllers) for t in tasks}
     show = sys.stderr.isatty() if progress is None else progress
     from tqdm import tqdm
 
-    bar = tqdm(total=total, unit="run", disable=not show, file=sys.stderr, dynamic_ncols=True,
-               desc=cfg.name)
-    records: list[dict[str, Any]] = []
+    bar = tqdm(total=sum(n_runs.values()), initial=sum(n_runs[k] for k in finished), unit="run",
+               disable=not show, file=sys.stderr, dynamic_ncols=True, desc=cfg.name)
+    records: list[dict[str, Any]] = [r for recs in finished.values() for r in recs]
 
     def on_done(task: ChunkTask, recs: list) -> None:
+        write_json_atomic(chunk_path(root, task), {"config_hash": chash, "key": task.key,
+                                                   "records": recs})
         records.extend(recs)
         bar.update(len(recs))
 
+    root.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     try:
-        run_chunks(tasks, on_done, backend=backend, workers=workers, scheduler=scheduler)
+        run_tasks(todo, on_done, lambda key, n: None, backend=backend, workers=workers,
+                  scheduler=scheduler, execute=execute_chunk_task)
     finally:
         bar.close()
     elapsed = time.perf_counter() - t0
@@ -257,6 +202,6 @@ def run_robustness(config: str | Path | RobustnessConfig, out: str | Path | None
     root.mkdir(parents=True, exist_ok=True)
     write_text_atomic(root / "config.yaml", dump_yaml(dict(cfg.data)))
     meta = {"wall_time_s": elapsed, "backend": backend, "workers": workers, "chunks": len(tasks),
-            "runs": len(records)}
+            "chunks_resumed": len(finished), "runs": len(records)}
     write_report(root, cfg, records, meta)
     return root
