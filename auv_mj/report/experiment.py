@@ -9,8 +9,8 @@
 * ``tables/results.md|csv``: the paper's Tables 3-10 layout (the best run's Q, R, Np, fitness and
   metrics) with median, IQR, the p-value against IBKA and the A12 effect size; ``tables/
   equal_evaluations.md|csv`` the same statistics at equal evaluations; the baseline alongside.
-* ``figures/``: convergence against iterations and against evaluations (geometric mean with a 95%
-  band over runs), and the closed-loop responses of each algorithm's best controller against the
+* ``figures/``: convergence against iterations and against evaluations (mean with a 95 %
+  confidence band over runs; also the geometric mean, ``*_geomean.png``), and the closed-loop responses of each algorithm's best controller against the
   non-optimised MPC (output and reference, error, fin command), as the paper's Figures 3-9.
 * ``recording.rrd``: convergence on an iteration timeline and the best controllers' episodes.
 * ``claims.md``: the paper's headline claims for this study (:mod:`auv_mj.report.claims`).
@@ -207,9 +207,12 @@ def _figures(root: Path, cfg: ExperimentConfig, runs: list[dict], episodes) -> l
 
     out = []
     for x in ("iterations", "evaluations"):
-        p = plot_convergence(runs, root / "figures" / f"convergence_{x}.png", x=x, band="geomean",
-                             title=f"{cfg.name}: convergence ({cfg.plant.kind} plant)")
-        out.append(str(p))
+        # the paper's view: the mean over runs with its 95 % confidence band; and the geometric
+        # mean, which reads better on a log axis when runs spread over decades
+        for band, suffix in (("mean", ""), ("geomean", "_geomean")):
+            p = plot_convergence(runs, root / "figures" / f"convergence_{x}{suffix}.png", x=x,
+                                 band=band, title=f"{cfg.name}: convergence ({cfg.plant.kind} plant)")
+            out.append(str(p))
     out.append(str(plot_responses(cfg, episodes, root / "figures" / "responses.png")))
     return out
 
