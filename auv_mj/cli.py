@@ -309,6 +309,29 @@ def _run_robustness(args: argparse.Namespace) -> int:
     return 0
 
 
+# ---- bench -----------------------------------------------------------------------------------------
+def _add_bench(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print the measurements as JSON")
+    p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
+    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.add_argument("--profile", default=None,
+                   choices=["mujoco", "mujoco-batched", "linear", "naive", "floor"],
+                   help="profile one measurement with cProfile instead")
+    p.add_argument("--scenario", default=None, help="scenario for --profile (heading or depth)")
+
+
+def _run_bench(args: argparse.Namespace) -> int:
+    from auv_mj.bench import main as bench_main
+
+    argv = [flag for flag, on in (("--json", args.json), ("--quick", args.quick),
+                                  ("--quiet", args.quiet)) if on]
+    if args.profile:
+        argv += ["--profile", args.profile]
+    if args.scenario:
+        argv += ["--scenario", args.scenario]
+    return bench_main(argv)
+
+
 Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
 COMMANDS: list[Command] = [
     ("simulate: open-loop simulation of the nonlinear vehicle from a CSV of commands",
@@ -324,6 +347,8 @@ COMMANDS: list[Command] = [
     ("view: open a .rrd recording in the Rerun viewer", _add_view, _run_view),
     ("robustness: controllers tuned on one plant, tested on perturbed MuJoCo plants",
      _add_robustness, _run_robustness),
+    ("bench: cost of closed-loop episodes, MPC solves and populations, against the bare physics",
+     _add_bench, _run_bench),
 ]
 
 

@@ -50,6 +50,9 @@ class LinearAdapter:
             plant.step(commands[p])
 
     def check(self, active: np.ndarray) -> dict[int, str]:
+        # fast path: every state finite and within the bound (NaN fails the comparison)
+        if all(np.abs(plant.x).max() <= self._bound for plant in self.plants.values()):
+            return {}
         bad: dict[int, str] = {}
         for plant in self.plants.values():
             x = plant.x
@@ -140,19 +143,23 @@ class MujocoAdapter:
 
     def check(self, active: np.ndarray) -> dict[int, str]:
         s = self._state
+        warnings = self.plant.warning_total()
+        roll, pitch = np.abs(s.eta[:, 3]), np.abs(s.eta[:, 4])
+        speed = np.linalg.norm(s.nu[:, :3], axis=1)
+        if (warnings == self._warnings and active.all() and roll.max() <= self._max_roll
+                and pitch.max() <= self._max_pitch and speed.max() <= self._speed_bound
+                and np.isfinite(s.actuators).all()):
+            return {}  # fast path (NaN fails the comparisons above)
         bad: dict[int, str] = {}
         full = s.as_array()
         for i in np.flatnonzero(active & ~np.all(np.isfinite(full), axis=1)):
             bad[int(i)] = "non-finite state"
-        roll, pitch = np.abs(s.eta[:, 3]), np.abs(s.eta[:, 4])
         for i in np.flatnonzero(active & (roll > self._max_roll)):
             bad.setdefault(int(i), f"roll beyond {math.degrees(self._max_roll):g} deg")
         for i in np.flatnonzero(active & (pitch > self._max_pitch)):
             bad.setdefault(int(i), f"pitch beyond {math.degrees(self._max_pitch):g} deg")
-        speed = np.linalg.norm(s.nu[:, :3], axis=1)
         for i in np.flatnonzero(active & (speed > self._speed_bound)):
             bad.setdefault(int(i), "speed beyond a sane bound")
-        warnings = self.plant.warning_total()
         if warnings > self._warnings:
             self._warnings = warnings
             if not bad:  # a warning no state check explains: every active vehicle is suspect

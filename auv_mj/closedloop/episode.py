@@ -181,8 +181,8 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
     refs = {p: scenario.loop(p).reference_states(t_ref) for p in planes}
     nx = {p: len(PLANES[p].states) for p in planes}
     states = {p: np.full((k_total, n, nx[p]), np.nan) for p in planes}
-    command = {p: np.full((k_total, n), np.nan) for p in planes}
-    applied = {p: np.full((k_total, n), np.nan) for p in planes}
+    command = {p: np.zeros((k_total, n)) for p in planes}
+    applied = {p: np.zeros((k_total, n)) for p in planes}
     record_pose = isinstance(adapter, MujocoAdapter)
     pose = np.full((k_total, n, 6), np.nan) if record_pose else None
     acts = np.full((k_total, n, 5), np.nan) if record_pose else None
@@ -195,6 +195,8 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
     for ctrl in mpcs:
         for m in ctrl.values():
             m.reset(u_prev=np.zeros(1))
+    # the (vehicle, controller, horizon) of every active loop, rebuilt only when a run stops
+    jobs = {p: [(i, ctrl[p], ctrl[p].horizon) for i, ctrl in enumerate(mpcs)] for p in planes}
     adapter.reset()
     for k in range(k_total):
         x = adapter.measure()
@@ -203,17 +205,13 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
             acts[k] = adapter.actuators()
         for p in planes:
             states[p][k] = x[p]
-        idx = np.flatnonzero(active)
-        for p in planes:
             xm = x[p] if noise is None else x[p] + noise(p)
-            ref = refs[p]
-            u = np.zeros(n)
-            for i in idx:
-                m = mpcs[i][p]
-                u[i] = m.solve(xm[i], ref[k + 1:k + 1 + m.horizon])[0]
-            command[p][k] = u
+            ref, row = refs[p], command[p][k]
+            for i, m, h in jobs[p]:
+                row[i] = m.solve(xm[i], ref[k + 1:k + 1 + h])[0]
             # the input delay: what reaches the fins now was decided `delay` samples ago
-            applied[p][k] = command[p][k - delay] if k >= delay else 0.0
+            if k >= delay:
+                applied[p][k] = command[p][k - delay]
         adapter.apply_and_advance({p: applied[p][k] for p in planes})
         bad = adapter.check(active)
         if bad:
@@ -225,6 +223,7 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
                 reason[i] = bad[i]
             if not active.any():
                 break
+            jobs = {p: [j for j in jobs[p] if active[j[0]]] for p in planes}
     return _Traces(states, command, applied, pose, acts, completed, reason)
 
 

@@ -227,6 +227,9 @@ class MujocoPlant:
         with _callback_installed():
             for _ in range(n_steps):
                 mujoco.mj_step(m, d)
+        # after an RK4 step, xpos/xmat hold the last stage's kinematics, not the new qpos: make
+        # every reader (state(), rotations_ned(), recordings) see the state actually reached
+        mujoco.mj_kinematics(m, d)
 
     def freeze(self, vehicles: np.ndarray) -> None:
         """Stop integrating the given vehicles (bool mask or indices): zero velocity, finite pose.
