@@ -20,7 +20,7 @@ RANKS = {
     "optim": 1,  # independent of the vehicle: it sees only a function and bounds
     "experiment": 8,
     "record": 9, "report": 9,
-    "robustness": 10, "bench": 10, "bench_naive": 10,
+    "robustness": 10, "bench": 10,
     "cli": 11,
 }
 

@@ -30,7 +30,7 @@ import numpy as np
 import rerun as rr
 
 from auv_mj.errors import InputError
-from auv_mj.record.episode import PALETTE, _fmt, _shade, safe_name
+from auv_mj.record.common import PALETTE, _fmt, _shade, safe_name
 
 ROOT = "convergence"
 

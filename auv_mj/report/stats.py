@@ -29,17 +29,34 @@ Conventions (documented once, used everywhere):
   last record's, ``(nfev, best_fitness)`` is added as a final record.
 * **Ends of runs.** Curves extend to the longest run of each algorithm; a run that ended earlier
   keeps its final best-so-far (``n_active`` counts the runs that actually reached each point).
+
+The basics live in :mod:`auv_mj.report.basics` and the convergence curves in
+:mod:`auv_mj.report.convergence`; every public name is importable from here.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from scipy import stats as sps
+
+from auv_mj.report.basics import (
+    _values,
+    as_fitness,
+    group_by_algorithm,
+    mean_band,
+    quantile,
+    run_record,
+)
+from auv_mj.report.convergence import (
+    Curve,
+    best_at_evaluations,
+    convergence_by_evaluations,
+    convergence_by_iteration,
+)
 
 # rank-sum test: exact permutation distribution (tie-aware) up to this many partitions
 EXACT_PERMUTATION_LIMIT = 50_000
@@ -60,105 +77,6 @@ __all__ = [
     "run_record",
     "summary_by_algorithm",
 ]
-
-
-# --------------------------------------------------------------------------------------------------
-# Basics
-# --------------------------------------------------------------------------------------------------
-
-
-def as_fitness(values: Any) -> np.ndarray:
-    """Float array of fitness values with None, NaN and +-inf mapped to +inf."""
-    try:
-        arr = np.array(values, dtype=float)
-    except TypeError:  # None inside (JSON null): replace it element-wise
-        obj = np.array(values, dtype=object)
-        obj[np.equal(obj, None)] = np.inf
-        arr = obj.astype(float)
-    return np.where(np.isfinite(arr), arr, np.inf)
-
-
-def quantile(values: Any, p: float | Sequence[float], axis: int = 0) -> np.ndarray:
-    """Linear-interpolation quantile (numpy's default) of values that may contain +inf.
-
-    Non-finite values count as +inf. A quantile whose interpolation involves +inf is +inf, so the
-    median of [1, inf] is inf and the median of [1, 2, inf] is 2. NaN for an empty axis.
-    """
-    x = np.sort(as_fitness(values), axis=axis)
-    x = np.moveaxis(x, axis, 0)
-    ps = np.atleast_1d(np.asarray(p, dtype=float))
-    if np.any((ps < 0) | (ps > 1)):
-        raise ValueError("quantile: p must lie in [0, 1]")
-    n = x.shape[0]
-    if n == 0:
-        out = np.full((ps.size, *x.shape[1:]), np.nan)
-    else:
-        h = (n - 1) * ps
-        lo = np.floor(h).astype(int)
-        hi = np.minimum(lo + 1, n - 1)
-        g = (h - lo).reshape((-1,) + (1,) * (x.ndim - 1))
-        a, b = x[lo], x[hi]
-        with np.errstate(invalid="ignore"):
-            out = np.where(g == 0, a, np.where(np.isinf(b), np.inf, a + g * (b - a)))
-    return out[0] if np.ndim(p) == 0 else out
-
-
-def mean_band(
-    values: Any, confidence: float = 0.95, axis: int = 0
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(mean, lower, upper, n_finite) along ``axis`` over the finite values only.
-
-    The band is the t-interval ``mean +/- t_{(1+c)/2, n-1} s / sqrt(n)``. The mean is NaN where no
-    value is finite, lower and upper are NaN where fewer than 2 are.
-    """
-    if not 0 < confidence < 1:
-        raise ValueError("confidence must lie in (0, 1)")
-    x = np.moveaxis(as_fitness(values), axis, 0)
-    ok = np.isfinite(x)
-    n = ok.sum(axis=0)
-    xs = np.where(ok, x, 0.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mean = np.where(n > 0, xs.sum(axis=0) / np.maximum(n, 1), np.nan)
-        dev = np.where(ok, x - mean, 0.0)
-        var = (dev**2).sum(axis=0) / np.maximum(n - 1, 1)
-        half = sps.t.ppf(0.5 + confidence / 2, np.maximum(n - 1, 1)) * np.sqrt(
-            var / np.maximum(n, 1)
-        )
-    half = np.where(n >= 2, half, np.nan)
-    return mean, mean - half, mean + half, n
-
-
-def group_by_algorithm(runs: Iterable[Mapping[str, Any]]) -> dict[str, list[Mapping[str, Any]]]:
-    """Runs grouped by their ``algorithm``, in order of first appearance."""
-    groups: dict[str, list[Mapping[str, Any]]] = {}
-    for i, r in enumerate(runs):
-        if not isinstance(r, Mapping) or "algorithm" not in r:
-            raise ValueError(f"run {i}: expected a dict with an 'algorithm' key")
-        groups.setdefault(str(r["algorithm"]), []).append(r)
-    return groups
-
-
-def run_record(result: Any, run: int = 0, algorithm: str | None = None) -> dict[str, Any]:
-    """Run dict from an :class:`~auv_mj.optim.OptimizeResult` or its ``to_dict()``.
-
-    ``algorithm`` defaults to the result's ``method`` (give it to tell apart e.g. presets).
-    """
-    d = result.to_dict() if hasattr(result, "to_dict") else dict(result)
-    return {
-        "algorithm": d["method"] if algorithm is None else algorithm,
-        "run": int(run),
-        "seed": d.get("seed"),
-        "best_fitness": d["fun"],
-        "nfev": d["nfev"],
-        "history": d["history"],
-    }
-
-
-def _values(group: Sequence[Mapping[str, Any]], key: str) -> np.ndarray:
-    try:
-        return as_fitness([r[key] for r in group])
-    except KeyError:
-        raise ValueError(f"every run needs the key {key!r}") from None
 
 
 # --------------------------------------------------------------------------------------------------
@@ -325,219 +243,4 @@ def ranksum_vs(
         }
     for alg, p in zip(out, _holm([v["p_value"] for v in out.values()]), strict=True):
         out[alg]["p_holm"] = p
-    return out
-
-
-# --------------------------------------------------------------------------------------------------
-# Convergence curves
-# --------------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class Curve:
-    """Best-so-far of one algorithm's runs on a common x grid (iterations or evaluations).
-
-    ``values[i, j]`` is run i's best-so-far at ``x[j]`` (+inf before its first record). ``mean``,
-    ``lower``, ``upper`` are over the ``n_finite[j]`` finite values (see :func:`mean_band`);
-    ``median`` is over all runs (+inf counts). ``n_active[j]`` runs actually reached ``x[j]``.
-    """
-
-    algorithm: str
-    x_label: str  # "iteration" or "evaluations"
-    x: np.ndarray
-    values: np.ndarray
-    mean: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    median: np.ndarray
-    n_finite: np.ndarray
-    n_active: np.ndarray
-    confidence: float
-
-    @property
-    def n_runs(self) -> int:
-        """Number of runs."""
-        return int(self.values.shape[0])
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-friendly dict (lists; non-finite floats become None)."""
-
-        def lst(a: np.ndarray) -> list[Any]:
-            return [None if not math.isfinite(v) else v for v in np.asarray(a, float).tolist()]
-
-        return {
-            "algorithm": self.algorithm,
-            "x_label": self.x_label,
-            "x": np.asarray(self.x).tolist(),
-            "mean": lst(self.mean),
-            "lower": lst(self.lower),
-            "upper": lst(self.upper),
-            "median": lst(self.median),
-            "n_finite": self.n_finite.tolist(),
-            "n_active": self.n_active.tolist(),
-            "n_runs": self.n_runs,
-            "confidence": self.confidence,
-        }
-
-
-def _history(run: Mapping[str, Any]) -> list[Mapping[str, Any]]:
-    h = run.get("history")
-    if not h:
-        raise ValueError(
-            f"run {run.get('run')!r} of {run.get('algorithm')!r} has no history entries"
-        )
-    return list(h)
-
-
-def _step(xs: np.ndarray, ys: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """Right-continuous step function through (xs, ys) (xs ascending) on grid; +inf before xs[0]."""
-    if xs.size == 0:
-        return np.full(grid.shape, np.inf)
-    idx = np.searchsorted(xs, grid, side="right") - 1
-    return np.where(idx >= 0, ys[np.maximum(idx, 0)], np.inf)
-
-
-def _iteration_series(
-    run: Mapping[str, Any], include_incomplete: bool
-) -> tuple[np.ndarray, np.ndarray]:
-    h = [e for e in _history(run) if include_incomplete or e.get("complete", True)]
-    its = np.array([int(e["nit"]) for e in h], dtype=int)
-    best = as_fitness([e["best_so_far"] for e in h])
-    order = np.argsort(its, kind="stable")
-    return its[order], np.minimum.accumulate(best[order])
-
-
-def _evaluation_series(run: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-    h = _history(run)
-    ev = [int(e["nfev_so_far"]) for e in h]
-    best = [e["best_so_far"] for e in h]
-    if run.get("nfev") is not None and int(run["nfev"]) > ev[-1] and "best_fitness" in run:
-        ev.append(int(run["nfev"]))
-        best.append(run["best_fitness"])
-    ev_a, best_a = np.array(ev, dtype=int), as_fitness(best)
-    order = np.argsort(ev_a, kind="stable")
-    ev_a, best_a = ev_a[order], np.minimum.accumulate(best_a[order])
-    last = np.r_[ev_a[1:] != ev_a[:-1], True]  # equal counts: keep the last (best) record
-    return ev_a[last], best_a[last]
-
-
-def _curve(
-    alg: str,
-    label: str,
-    grid: np.ndarray,
-    series: list[tuple[np.ndarray, np.ndarray]],
-    confidence: float,
-) -> Curve:
-    values = np.array([_step(xs, ys, grid) for xs, ys in series]).reshape(len(series), grid.size)
-    mean, lower, upper, n_finite = mean_band(values, confidence, axis=0)
-    ends = np.array([xs[-1] if xs.size else -1 for xs, _ in series])
-    return Curve(
-        algorithm=alg,
-        x_label=label,
-        x=grid,
-        values=values,
-        mean=mean,
-        lower=lower,
-        upper=upper,
-        median=np.asarray(quantile(values, 0.5, axis=0), dtype=float).reshape(grid.size),
-        n_finite=np.asarray(n_finite, dtype=int),
-        n_active=(ends[:, None] >= grid[None, :]).sum(axis=0).astype(int),
-        confidence=confidence,
-    )
-
-
-def convergence_by_iteration(
-    runs: Iterable[Mapping[str, Any]],
-    *,
-    confidence: float = 0.95,
-    include_incomplete: bool = False,
-) -> dict[str, Curve]:
-    """Best-so-far per iteration, per algorithm: mean, t-band, median over runs.
-
-    x is every iteration number recorded by the algorithm's runs (0 = initial population). By
-    default only complete iterations are used; ``include_incomplete=True`` adds a final
-    iteration cut short by ``max_evals`` (as that iteration number, although it did less work).
-    """
-    out: dict[str, Curve] = {}
-    for alg, group in group_by_algorithm(runs).items():
-        series = [_iteration_series(r, include_incomplete) for r in group]
-        grid = np.unique(np.concatenate([xs for xs, _ in series])).astype(int)
-        out[alg] = _curve(alg, "iteration", grid, series, confidence)
-    return out
-
-
-def convergence_by_evaluations(
-    runs: Iterable[Mapping[str, Any]],
-    grid: Any = None,
-    *,
-    confidence: float = 0.95,
-) -> dict[str, Curve]:
-    """Best-so-far as a step function of evaluations, per algorithm, on a common grid.
-
-    The value at n is the best found with at most n evaluations (see the module docstring for the
-    step-function convention). ``grid`` (evaluation counts; default: every evaluation count
-    recorded by any run of any algorithm) is shared by all algorithms, so they can be compared at
-    equal evaluations; each algorithm's curve stops at its longest run.
-    """
-    run_list = list(runs)
-    groups = group_by_algorithm(run_list)
-    series = {alg: [_evaluation_series(r) for r in group] for alg, group in groups.items()}
-    if grid is None:
-        g = np.unique(np.concatenate([xs for s in series.values() for xs, _ in s]))
-    else:
-        g = np.asarray(grid, dtype=float).ravel()
-        if g.size == 0 or not np.all(np.isfinite(g)) or np.any(g < 0):
-            raise ValueError("grid must be a non-empty sequence of evaluation counts >= 0")
-        g = np.unique(g)
-        if np.all(g == np.round(g)):
-            g = g.astype(int)
-    out: dict[str, Curve] = {}
-    for alg, s in series.items():
-        end = max(xs[-1] for xs, _ in s)
-        out[alg] = _curve(alg, "evaluations", g[g <= end], s, confidence)
-    return out
-
-
-def best_at_evaluations(
-    runs: Iterable[Mapping[str, Any]], n_evals: int, *, require_budget: bool = True
-) -> list[dict[str, Any]]:
-    """Every run truncated to at most ``n_evals`` evaluations, as a run dict.
-
-    Each returned dict has ``algorithm``, ``run``, ``seed``, ``n_evals``, ``best_fitness`` (the
-    best-so-far after at most n_evals evaluations; +inf if nothing was recorded by then),
-    ``nfev`` (the evaluation count of the record used, 0 if none), ``reached`` (the run did at
-    least n_evals evaluations) and ``history`` (the entries with ``nfev_so_far <= n_evals``), so
-    the result feeds straight into :func:`summary_by_algorithm` and :func:`ranksum_vs` for
-    equal-evaluation tables. With ``require_budget`` (default) a run with fewer than
-    ``n_evals`` evaluations raises ValueError instead of silently entering the comparison with a
-    smaller budget.
-    """
-    if isinstance(n_evals, bool) or not isinstance(n_evals, (int, np.integer)) or n_evals < 0:
-        raise ValueError(f"n_evals must be an int >= 0, got {n_evals!r}")
-    out: list[dict[str, Any]] = []
-    short: list[str] = []
-    for r in runs:
-        xs, ys = _evaluation_series(r)
-        i = int(np.searchsorted(xs, n_evals, side="right")) - 1
-        reached = bool(xs[-1] >= n_evals)
-        if not reached:
-            short.append(f"{r.get('algorithm')}#{r.get('run')} ({int(xs[-1])} evaluations)")
-        out.append(
-            {
-                "algorithm": r["algorithm"],
-                "run": r.get("run"),
-                "seed": r.get("seed"),
-                "n_evals": int(n_evals),
-                "best_fitness": float(ys[i]) if i >= 0 else math.inf,
-                "nfev": int(xs[i]) if i >= 0 else 0,
-                "reached": reached,
-                "history": [e for e in _history(r) if int(e["nfev_so_far"]) <= n_evals],
-            }
-        )
-    if require_budget and short:
-        raise ValueError(
-            f"{len(short)} run(s) did fewer than {n_evals} evaluations: {', '.join(short[:5])}"
-            + (" ..." if len(short) > 5 else "")
-            + "; pass require_budget=False to use their final best"
-        )
     return out

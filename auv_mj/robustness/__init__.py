@@ -3,7 +3,8 @@ nonlinear, perturbed vehicle?
 
 * :mod:`auv_mj.robustness.config`: study configs (controllers per scenario, conditions, outputs);
 * :mod:`auv_mj.robustness.run`: chunked, seeded execution on a serial / local-pool / Dask backend;
-* :mod:`auv_mj.robustness.report`: statistics, tables, figures, Rerun recording, findings.
+* :mod:`auv_mj.robustness.report`: statistics, tables, figures, Rerun recording, findings (the
+  parts: ``summary``, ``tables``, ``figures``, ``reruns``, ``findings``).
 
 The perturbation families and the batched evaluation live one layer down, in
 :mod:`auv_mj.perturbations`. ``docs/robustness.md`` is the user guide.

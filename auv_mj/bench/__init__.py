@@ -1,0 +1,130 @@
+"""``auv-mj bench``: closed-loop rollout throughput, in one process and one run.
+
+On the ``heading`` (30 s) and ``depth`` (50 s) scenarios at 5 m/s it measures
+
+* the **floor**: ``mujoco.mj_step`` on the plant's own model (one vehicle, same timestep and
+  integrator) for the episode's simulated time, with no control callback installed: no
+  hydrodynamics, no controller;
+* one closed-loop **episode** (``run_episodes``, the protocol's baseline MPC) on the MuJoCo and on
+  the linear plant, alone and amortised over a population of 20 distinct sampled controllers
+  (diag Q, R log-uniform and Np uniform in the protocol's search space) evaluated as one batch;
+* the **naive reference** (:mod:`auv_mj.bench.naive`): the same episode with a per-call Python force
+  callback and an MPC that condenses and sets up its QP from scratch every step;
+* one **MPC solve** for Np = 2, 10, 30: the baseline weights with that horizon, timed call by call
+  while replaying the states of a real MuJoCo closed-loop episode of each scenario (the replay is
+  checked to reproduce the episode's commands, so the solver sees exactly the closed loop's
+  sequence of problems and warm starts);
+* a **population** of 20 MuJoCo episodes (heading) on 1 and on 2 worker processes of one warmed
+  ``ProcessPoolExecutor`` (spawn), each worker running its share as one batch.
+
+Estimators: every time is the **minimum** over repetitions (median and maximum in ``detail``).
+The work is deterministic (same episodes, same solver iterations), so run-to-run spread is
+interference, which only ever adds time: on a shared machine the minimum is the best estimate of
+the cost itself (the load average before and after is recorded). Each measurement is run once
+untimed first (numba kernels loaded, OSQP and NumPy paths warm, the prediction-matrix and
+linear-model caches filled, as in a long tuning run), and the garbage collector is paused inside
+timed regions. MPC solve statistics are the median and 95th percentile over every solve of the
+replays (the spread there is real: shortcut steps vs OSQP steps). A separate, untimed run of each
+episode kind wraps the MPC solve, the plant advance and the health check in timers to say where
+the time goes (``breakdown_ms``).
+
+:func:`run_bench` returns the result as a dict; :func:`main` is the command line
+(``auv-mj bench [--json] [--quick] [--profile WHAT]``).
+
+Modules: :mod:`~auv_mj.bench.common` (settings, timing, the population),
+:mod:`~auv_mj.bench.measure` (the in-process measurements), :mod:`~auv_mj.bench.population`
+(the worker pool), :mod:`~auv_mj.bench.run` (:func:`run_bench`, the goals),
+:mod:`~auv_mj.bench.report` (:func:`format_table`) and :mod:`~auv_mj.bench.naive` (the naive
+reference); ``python -m auv_mj.bench`` runs :func:`main`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import pstats
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from auv_mj.bench.common import HEADLINE as HEADLINE
+from auv_mj.bench.common import HORIZONS as HORIZONS
+from auv_mj.bench.common import LINEAR as LINEAR
+from auv_mj.bench.common import MPC_OPTIONS as MPC_OPTIONS
+from auv_mj.bench.common import MUJOCO as MUJOCO
+from auv_mj.bench.common import POPULATION as POPULATION
+from auv_mj.bench.common import SCENARIOS as SCENARIOS
+from auv_mj.bench.common import BenchConfig, _scenario, sample_population
+from auv_mj.bench.measure import MPC_PATHS as MPC_PATHS
+from auv_mj.bench.measure import episode_breakdown as episode_breakdown
+from auv_mj.bench.measure import episode_seconds as episode_seconds
+from auv_mj.bench.measure import floor_seconds
+from auv_mj.bench.measure import mpc_solve_samples as mpc_solve_samples
+from auv_mj.bench.measure import naive_breakdown as naive_breakdown
+from auv_mj.bench.measure import naive_seconds as naive_seconds
+from auv_mj.bench.naive import naive_episode
+from auv_mj.bench.population import population_seconds as population_seconds
+from auv_mj.bench.report import format_table
+from auv_mj.bench.run import GOALS, run_bench
+from auv_mj.bench.run import machine_info as machine_info
+from auv_mj.bench.run import versions as versions
+from auv_mj.closedloop import baseline_controller, run_episodes
+
+__all__ = ["GOALS", "BenchConfig", "format_table", "main", "run_bench", "sample_population"]
+
+
+PROFILE_TARGETS = ("mujoco", "mujoco-batched", "linear", "naive", "floor")
+
+
+def profile(target: str, scenario_name: str = "heading", top: int = 25,
+            repeats: int = 3) -> str:
+    """cProfile of one measurement (after a warm-up run), the ``top`` functions by own time."""
+    cfg = BenchConfig.full()
+    sc = _scenario(scenario_name, cfg)
+    pop = sample_population(sc, POPULATION, 0)
+    base = [baseline_controller(sc)]
+    fns: dict[str, Callable[[], Any]] = {
+        "mujoco": lambda: run_episodes(sc, base, plant=MUJOCO, mpc=MPC_OPTIONS),
+        "mujoco-batched": lambda: run_episodes(sc, pop, plant=MUJOCO, mpc=MPC_OPTIONS),
+        "linear": lambda: run_episodes(sc, base, plant=LINEAR, mpc=MPC_OPTIONS),
+        "naive": lambda: naive_episode(sc, base[0], plant=MUJOCO),
+        "floor": lambda: floor_seconds(sc, 1),
+    }
+    fn = fns[target]
+    fn()
+    prof = cProfile.Profile()
+    prof.enable()
+    for _ in range(repeats):
+        fn()
+    prof.disable()
+    buf = io.StringIO()
+    buf.write(f"cProfile of {repeats} x '{target}' on {scenario_name} ({sc.duration:g} s)\n")
+    pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(top)
+    return buf.getvalue()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``auv-mj bench [--json] [--quick] [--profile WHAT]``; returns the exit code."""
+    parser = argparse.ArgumentParser(
+        prog="auv-mj bench",
+        description="Closed-loop rollout throughput: floor, episodes on both plants (alone and "
+                    "batched), the naive reference, MPC solves, 1 vs 2 worker processes.")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--quick", action="store_true",
+                        help="shortened durations and repetitions (a smoke test, not a benchmark)")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    parser.add_argument("--profile", choices=PROFILE_TARGETS, default=None,
+                        help="print a cProfile of one measurement (heading) instead")
+    parser.add_argument("--scenario", choices=SCENARIOS, default="heading",
+                        help="scenario of --profile (default heading)")
+    args = parser.parse_args(argv)
+    if args.profile:
+        print(profile(args.profile, args.scenario))
+        return 0
+    out = run_bench(quick=args.quick, quiet=args.quiet)
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(format_table(out))
+    return 0

@@ -1,0 +1,105 @@
+"""What the measurements of ``auv-mj bench`` share: the scenarios and plants, the configuration
+(:class:`BenchConfig`), the timing helper and the sampled population of controllers."""
+
+from __future__ import annotations
+
+import dataclasses
+import gc
+import math
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from auv_mj.closedloop import Controller, LoopGains, MPCOptions, PlantOptions
+from auv_mj.experiment.config import DEFAULT_BOUNDS
+from auv_mj.scenarios import Scenario, preset
+
+SCENARIOS = ("heading", "depth")
+HORIZONS = (2, 10, 30)
+POPULATION = 20
+MUJOCO = PlantOptions(kind="mujoco", rpm_limit=4500.0)
+LINEAR = PlantOptions(kind="linear", rpm_limit=4500.0)
+MPC_OPTIONS = MPCOptions()
+
+#: Which repetition statistic is the headline time (see :mod:`auv_mj.bench`).
+HEADLINE = "min"
+
+
+@dataclasses.dataclass(frozen=True)
+class BenchConfig:
+    """Durations (s) and repetitions: :meth:`full` is the benchmark, :meth:`quick_run` a smoke
+    run."""
+
+    durations: Mapping[str, float]
+    repeats: int  # closed-loop episodes (single and batched)
+    floor_repeats: int
+    naive_repeats: int
+    solve_replays: int  # replays of each recorded episode through a fresh MPC
+    pool_repeats: int
+    population: int = POPULATION
+    workers: int = 2
+    seed: int = 0
+    quick: bool = False
+
+    @staticmethod
+    def full() -> BenchConfig:
+        return BenchConfig({"heading": 30.0, "depth": 50.0}, repeats=7, floor_repeats=31,
+                           naive_repeats=3, solve_replays=5, pool_repeats=5)
+
+    @staticmethod
+    def quick_run() -> BenchConfig:
+        return BenchConfig({"heading": 2.0, "depth": 2.0}, repeats=1, floor_repeats=3,
+                           naive_repeats=1, solve_replays=1, pool_repeats=1, quick=True)
+
+
+# ---- helpers ------------------------------------------------------------------------------------
+def _timed(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> list[float]:
+    """Wall times (s) of ``repeats`` calls of ``fn`` after ``warmup`` untimed ones (GC paused)."""
+    for _ in range(warmup):
+        fn()
+    out = []
+    for _ in range(repeats):
+        gc.collect()
+        gc.disable()
+        try:
+            t0 = time.perf_counter()
+            fn()
+            out.append(time.perf_counter() - t0)
+        finally:
+            gc.enable()
+    return out
+
+
+def _stats(times: Sequence[float], scale: float = 1.0) -> dict[str, float]:
+    arr = np.asarray(times, dtype=float) * scale
+    return {"median": float(np.median(arr)), "min": float(arr.min()), "max": float(arr.max()),
+            "n": int(arr.size)}
+
+
+def _scenario(name: str, cfg: BenchConfig) -> Scenario:
+    return dataclasses.replace(preset(name), duration=float(cfg.durations[name]))
+
+
+def sample_population(scenario: Scenario, n: int = POPULATION, seed: int = 0) -> list[Controller]:
+    """``n`` distinct controllers: diag(Q), R log-uniform and Np uniform in the protocol's search
+    space (:data:`auv_mj.experiment.config.DEFAULT_BOUNDS`)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        gains = {}
+        for plane in scenario.planes:
+            b = DEFAULT_BOUNDS[plane]
+            q = tuple(float(math.exp(rng.uniform(math.log(lo), math.log(hi)))) for lo, hi in b["q"])
+            r = tuple(float(math.exp(rng.uniform(math.log(lo), math.log(hi)))) for lo, hi in b["r"])
+            h = int(rng.integers(b["horizon"][0], b["horizon"][1] + 1))
+            gains[plane] = LoopGains(q, r, h)
+        out.append(Controller(gains))
+    return out
+
+
+def _progress(quiet: bool, text: str) -> None:
+    if not quiet:
+        print(f"bench: {text}", file=sys.stderr, flush=True)

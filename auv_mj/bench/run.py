@@ -1,0 +1,218 @@
+"""The whole benchmark: :func:`run_bench` runs every measurement and checks the goals."""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from auv_mj.bench.common import (
+    HEADLINE,
+    HORIZONS,
+    LINEAR,
+    MUJOCO,
+    SCENARIOS,
+    BenchConfig,
+    _progress,
+    _scenario,
+    _stats,
+    sample_population,
+)
+from auv_mj.bench.measure import (
+    _solve_stats,
+    episode_breakdown,
+    episode_seconds,
+    floor_seconds,
+    mpc_solve_samples,
+    naive_breakdown,
+    naive_seconds,
+)
+from auv_mj.bench.population import population_seconds
+from auv_mj.closedloop import baseline_controller
+
+#: The goals of the benchmark: (name, text).
+GOALS = (
+    ("batched_over_floor", "MuJoCo-plant episode amortised over a population of 20: <= 5x the floor"),
+    ("batched_vs_naive", ("MuJoCo-plant episode amortised over a population of 20: >= 20x "
+                          "faster than the naive reference")),
+    ("linear_heading_ms", "linear-plant episode, heading scenario: <= 3 ms"),
+    ("workers_2_speedup", "population of 20 on 2 workers: >= 1.8x the throughput of 1 worker"),
+)
+
+
+def machine_info() -> dict[str, Any]:
+    """CPU model, core counts, platform; the load average (contention from other processes)."""
+    model, cores = platform.processor() or platform.machine(), set()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            phys = None
+            for line in fh:
+                key, _, value = line.partition(":")
+                key, value = key.strip(), value.strip()
+                if key == "model name":
+                    model = value
+                elif key == "physical id":
+                    phys = value
+                elif key == "core id":
+                    cores.add((phys, value))
+    except OSError:
+        pass
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        usable = os.cpu_count() or 1
+    return {"cpu_model": model, "cores": len(cores) or os.cpu_count(),
+            "logical_cpus": os.cpu_count(), "usable_cpus": usable,
+            "platform": platform.platform(), "python": platform.python_version()}
+
+
+def versions() -> dict[str, str]:
+    import numba
+    import osqp
+    import scipy
+
+    return {"mujoco": mujoco.__version__, "osqp": osqp.__version__, "numpy": np.__version__,
+            "numba": numba.__version__, "scipy": scipy.__version__,
+            "python": platform.python_version()}
+
+
+_EPISODE_KEYS = ("mujoco_episode_ms", "mujoco_episode_batched_ms", "linear_episode_ms",
+                 "linear_episode_batched_ms", "naive_episode_ms")
+
+
+def _loadavg() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None
+
+
+def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
+              quiet: bool = True) -> dict[str, Any]:
+    """Run the whole benchmark and return its result (the ``--json`` document).
+
+    ``cfg`` defaults to :meth:`BenchConfig.full` (or :meth:`BenchConfig.quick_run` with ``quick``);
+    ``quiet=False`` prints progress to stderr.
+    """
+    cfg = cfg or (BenchConfig.quick_run() if quick else BenchConfig.full())
+    t_begin = time.perf_counter()
+    out: dict[str, Any] = {
+        "machine": {**machine_info(), "loadavg_start": _loadavg()},
+        "versions": versions(),
+        "settings": {
+            "quick": cfg.quick, "durations_s": dict(cfg.durations), "speed_m_s": 5.0,
+            "timestep_s": MUJOCO.timestep, "integrator": "RK4", "population": cfg.population,
+            "repeats": {"episodes": cfg.repeats, "floor": cfg.floor_repeats,
+                        "naive": cfg.naive_repeats, "mpc_replays": cfg.solve_replays,
+                        "population": cfg.pool_repeats},
+            "estimator": f"{HEADLINE} over repetitions after one untimed warm-up run "
+                         "(median and max in detail); MPC solves: median and p95 over all "
+                         "solves of the replays",
+        },
+    }
+    for name in SCENARIOS:
+        sc = _scenario(name, cfg)
+        pop = sample_population(sc, cfg.population, cfg.seed)
+        base = [baseline_controller(sc)]
+        _progress(quiet, f"{name}: floor")
+        floor = floor_seconds(sc, cfg.floor_repeats)
+        _progress(quiet, f"{name}: MuJoCo episodes")
+        mj1, mj1_facts = episode_seconds(sc, base, MUJOCO, cfg.repeats)
+        mjn, mjn_facts = episode_seconds(sc, pop, MUJOCO, cfg.repeats)
+        mjsame, _ = episode_seconds(sc, base * cfg.population, MUJOCO, cfg.repeats)
+        _progress(quiet, f"{name}: linear episodes")
+        li1, _ = episode_seconds(sc, base, LINEAR, cfg.repeats)
+        lin, lin_facts = episode_seconds(sc, pop, LINEAR, cfg.repeats)
+        _progress(quiet, f"{name}: naive reference")
+        naive = naive_seconds(sc, cfg.naive_repeats)
+        raw = {"floor_ms": floor, "mujoco_episode_ms": mj1, "mujoco_episode_batched_ms": mjn,
+               "mujoco_episode_batched_same_ms": mjsame, "linear_episode_ms": li1,
+               "linear_episode_batched_ms": lin, "naive_episode_ms": naive}
+        stats = {k: _stats(v, 1e3) for k, v in raw.items()}
+        res: dict[str, Any] = {k: s[HEADLINE] for k, s in stats.items()}
+        res["duration_s"] = sc.duration
+        res["samples"] = sc.n_steps
+        res["physics_steps"] = round(sc.duration / MUJOCO.timestep)
+        fl, nv = res["floor_ms"], res["naive_episode_ms"]
+        res["ratios"] = {k[:-3]: {"over_floor": res[k] / fl, "speedup_vs_naive": nv / res[k]}
+                         for k in (*_EPISODE_KEYS, "mujoco_episode_batched_same_ms")}
+        res["population"] = {"mujoco": mjn_facts, "linear": lin_facts,
+                             "baseline_mujoco": mj1_facts,
+                             "horizons": [c.gains[sc.planes[0]].horizon for c in pop]}
+        _progress(quiet, f"{name}: batch floor and time breakdowns")
+        batch_floor = floor_seconds(sc, max(1, cfg.floor_repeats // 6), n_vehicles=cfg.population)
+        stats["floor_batch_per_vehicle_ms"] = _stats(batch_floor, 1e3 / cfg.population)
+        res["floor_batch_per_vehicle_ms"] = stats["floor_batch_per_vehicle_ms"][HEADLINE]
+        res["breakdown_ms"] = {
+            "mujoco_episode": episode_breakdown(sc, base, MUJOCO),
+            "mujoco_episode_batched": episode_breakdown(sc, pop, MUJOCO),
+            "linear_episode": episode_breakdown(sc, base, LINEAR),
+            "naive_episode": naive_breakdown(sc)}
+        res["detail"] = stats
+        out[name] = res
+
+    _progress(quiet, "MPC solves")
+    solves: dict[str, Any] = {}
+    for h in HORIZONS:
+        times, paths, per_sc, mismatch = [], [], {}, 0.0
+        for name in SCENARIOS:
+            s = mpc_solve_samples(_scenario(name, cfg), h, cfg.solve_replays)
+            times += s["times"]
+            paths += s["paths"]
+            mismatch = max(mismatch, s["replay_max_abs_diff"])
+            per_sc[name] = _solve_stats(s["times"], s["paths"])
+        solves[str(h)] = {**_solve_stats(times, paths), "replay_max_abs_diff": mismatch,
+                          "by_scenario": per_sc}
+    out["mpc_solve_us"] = solves
+
+    _progress(quiet, f"population of {cfg.population} on 1 and {cfg.workers} workers")
+    sc = _scenario("heading", cfg)
+    pool = population_seconds(sc, sample_population(sc, cfg.population, cfg.seed), cfg.workers,
+                              cfg.pool_repeats)
+    key_n = f"workers_{cfg.workers}"
+    med = {k: _stats(pool[k])[HEADLINE] for k in ("workers_1", key_n, "workers_1_split")}
+    out[f"population_{cfg.population}"] = {
+        "scenario": "heading", "workers_1_s": med["workers_1"], f"{key_n}_s": med[key_n],
+        "workers_1_split_s": med["workers_1_split"],
+        "speedup": med["workers_1"] / med[key_n],
+        "parallel_speedup_same_batches": med["workers_1_split"] / med[key_n],
+        "worker_seconds_1": _stats(pool["inner_1"])[HEADLINE],
+        f"worker_seconds_{cfg.workers}": _stats(pool[f"inner_{cfg.workers}"])[HEADLINE],
+        "pool_startup_s": pool["pool_startup_s"], "distinct_workers": pool["distinct_workers"],
+        "detail": {k: _stats(pool[k]) for k in ("workers_1", key_n, "workers_1_split")},
+    }
+    out["goals"] = _goals(out, cfg)
+    out["machine"]["loadavg_end"] = _loadavg()
+    out["bench_seconds"] = time.perf_counter() - t_begin
+    return out
+
+
+def _goals(out: Mapping[str, Any], cfg: BenchConfig) -> list[dict[str, Any]]:
+    """Each goal with its measured value, the target, met or not and the margin (measured/target)."""
+    pop = out[f"population_{cfg.population}"]
+    rows = []
+    texts = dict(GOALS)
+    for name in SCENARIOS:
+        r = out[name]["ratios"]["mujoco_episode_batched"]
+        rows.append({"goal": "batched_over_floor", "scenario": name, "measured": r["over_floor"],
+                     "target": 5.0, "kind": "max", "met": r["over_floor"] <= 5.0})
+        rows.append({"goal": "batched_vs_naive", "scenario": name,
+                     "measured": r["speedup_vs_naive"], "target": 20.0, "kind": "min",
+                     "met": r["speedup_vs_naive"] >= 20.0})
+    lin = out["heading"]["linear_episode_ms"]
+    rows.append({"goal": "linear_heading_ms", "scenario": "heading", "measured": lin, "target": 3.0,
+                 "kind": "max", "met": lin <= 3.0})
+    rows.append({"goal": "workers_2_speedup", "scenario": "heading", "measured": pop["speedup"],
+                 "target": 1.8, "kind": "min", "met": pop["speedup"] >= 1.8})
+    for row in rows:
+        row["text"] = texts[row["goal"]]
+        row["margin"] = row["measured"] / row["target"]
+    if cfg.quick:
+        for row in rows:
+            row["note"] = "quick run: shortened durations, not the benchmark"
+    return rows

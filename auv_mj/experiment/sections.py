@@ -1,0 +1,250 @@
+"""The sections of an experiment config and their parsers: scenario, plant, mpc, weights, search,
+algorithms, budget, outputs and robust.
+
+Each parser validates one section's plain data (with its line information) into its value and
+raises :class:`~auv_mj.errors.InputError` naming the file, line and key. The robustness study
+configs (:mod:`auv_mj.robustness.config`) share the plant, mpc and weights parsers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import Any
+
+from auv_mj.closedloop.options import MPCOptions, PlantOptions, resolve_weights
+from auv_mj.errors import InputError
+from auv_mj.experiment.schema import At, boolean, integer, interval, mapping, number, string
+from auv_mj.metrics import Weights
+from auv_mj.optim import METHODS
+from auv_mj.scenarios import PLANES, Scenario, scenario_from_dict
+
+#: The protocol's search spaces (Tables 1 and 2): bounds of diag(Q), R and Np per plane.
+DEFAULT_BOUNDS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
+    "steering": {"q": [[0.1, 30.0], [0.1, 30.0], [0.1, 200.0]], "r": [[0.1, 1.0]],
+                 "horizon": [5, 30]},
+    "diving": {"q": [[0.01, 30.0], [0.01, 30.0], [0.01, 30.0], [0.01, 200.0]], "r": [[0.01, 1.0]],
+               "horizon": [2, 30]},
+})
+COORDS = ("raw", "unit", "log")
+
+
+@dataclasses.dataclass(frozen=True)
+class AlgorithmSpec:
+    """One algorithm of an experiment: result label, :data:`auv_mj.optim.METHODS` name, options."""
+
+    label: str
+    method: str
+    options: Mapping[str, Any]
+
+
+@dataclasses.dataclass(frozen=True)
+class Budget:
+    """Population size and a budget in iterations or evaluations (exactly one)."""
+
+    pop_size: int
+    iterations: int | None
+    evaluations: int | None
+
+
+@dataclasses.dataclass(frozen=True)
+class PlaneSearch:
+    q: tuple[tuple[float, float], ...]
+    r: tuple[tuple[float, float], ...]
+    horizon: tuple[int, int]
+
+
+@dataclasses.dataclass(frozen=True)
+class SearchSpec:
+    """Bounds per plane and the search coordinates of each parameter kind (q, r, horizon)."""
+
+    planes: Mapping[str, PlaneSearch]
+    coords: Mapping[str, str]
+
+
+@dataclasses.dataclass(frozen=True)
+class Outputs:
+    figures: bool = True
+    rerun: bool = True
+    trajectories: bool = True
+
+
+# ---- sections ------------------------------------------------------------------------------------
+def _scenario(value: Any, at: At) -> Scenario:
+    try:
+        return scenario_from_dict(value, where="scenario")
+    except InputError as exc:
+        raise at.error(str(exc).removeprefix("scenario: ").removeprefix("scenario")) from None
+
+
+_PLANT_KEYS = {"kind", "rpm_limit", "timestep", "current_ned", "input_delay_steps",
+               "feedback_noise", "noise_seed", "max_roll_deg", "max_pitch_deg",
+               "divergence_penalty"}
+
+
+def plant_section(value: Any, at: At) -> PlantOptions:
+    m = mapping(value, at, _PLANT_KEYS, required=("kind",))
+    kw: dict[str, Any] = {"kind": string(m["kind"], at.key(m, "kind"), ("linear", "mujoco"))}
+    for key in ("rpm_limit", "timestep", "max_roll_deg", "max_pitch_deg", "divergence_penalty"):
+        if key in m:
+            kw[key] = number(m[key], at.key(m, key), positive=True)
+    if "input_delay_steps" in m:
+        kw["input_delay_steps"] = integer(m["input_delay_steps"], at.key(m, "input_delay_steps"),
+                                           minimum=0)
+    if "noise_seed" in m:
+        kw["noise_seed"] = integer(m["noise_seed"], at.key(m, "noise_seed"), minimum=0)
+    if "current_ned" in m:
+        c = m["current_ned"]
+        a = at.key(m, "current_ned")
+        if not isinstance(c, list) or len(c) != 3:
+            raise a.error("must be [VN, VE, VD] in m/s")
+        kw["current_ned"] = tuple(number(v, a) for v in c)
+    if "feedback_noise" in m:
+        fn = mapping(m["feedback_noise"], at.key(m, "feedback_noise"), set(PLANES))
+        noise = {}
+        for plane, std in fn.items():
+            a = at.key(m, "feedback_noise").key(fn, plane)
+            n = len(PLANES[plane].states)
+            if not isinstance(std, list) or len(std) != n:
+                raise a.error(f"needs {n} standard deviations ({', '.join(PLANES[plane].states)})")
+            noise[plane] = tuple(number(v, a, minimum=0.0) for v in std)
+        kw["feedback_noise"] = MappingProxyType(noise)
+    return PlantOptions(**kw)
+
+
+_MPC_KEYS = {"fin_limit_deg", "du_max_deg", "state_bounds", "model_method", "model_speed",
+             "osqp", "shortcut", "active_set_warm"}
+
+
+def mpc_section(value: Any, at: At) -> MPCOptions:
+    m = mapping(value, at, _MPC_KEYS)
+    kw: dict[str, Any] = {}
+    if "fin_limit_deg" in m:
+        kw["fin_limit_rad"] = math.radians(number(m["fin_limit_deg"], at.key(m, "fin_limit_deg"),
+                                                   positive=True))
+    if "du_max_deg" in m and m["du_max_deg"] is not None:
+        kw["du_max_rad"] = math.radians(number(m["du_max_deg"], at.key(m, "du_max_deg"),
+                                                positive=True))
+    if "model_method" in m:
+        kw["model_method"] = string(m["model_method"], at.key(m, "model_method"),
+                                     ("analytic", "numeric"))
+    if "model_speed" in m and m["model_speed"] is not None:
+        kw["model_speed"] = number(m["model_speed"], at.key(m, "model_speed"), positive=True)
+    for key in ("shortcut", "active_set_warm"):
+        if key in m:
+            kw[key] = boolean(m[key], at.key(m, key))
+    if "osqp" in m:
+        kw["osqp"] = dict(mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {})))
+    if "state_bounds" in m:
+        sb = mapping(m["state_bounds"], at.key(m, "state_bounds"), set(PLANES))
+        bounds = {}
+        for plane, b in sb.items():
+            a = at.key(m, "state_bounds").key(sb, plane)
+            bm = mapping(b, a, {"min", "max"}, required=("min", "max"))
+            n = len(PLANES[plane].states)
+            lo, hi = [], []
+            for key, out in (("min", lo), ("max", hi)):
+                vals = bm[key]
+                if not isinstance(vals, list) or len(vals) != n:
+                    raise a.key(bm, key).error(f"needs {n} values (use .inf for none)")
+                out.extend(float(v) for v in vals)
+            bounds[plane] = (tuple(lo), tuple(hi))
+        kw["state_bounds"] = MappingProxyType(bounds)
+    return MPCOptions(**kw)
+
+
+def _search(value: Any, at: At, scenario: Scenario) -> SearchSpec:
+    m = mapping(value, at, {"coords", "bounds"}, required=("coords",))
+    ca = at.key(m, "coords")
+    c = m["coords"]
+    if isinstance(c, str):
+        coords = {k: string(c, ca, COORDS) for k in ("q", "r", "horizon")}
+    else:
+        cm = mapping(c, ca, {"q", "r", "horizon"}, required=("q", "r"))
+        coords = {k: string(cm[k], ca.key(cm, k), COORDS) for k in cm}
+        coords.setdefault("horizon", "raw")
+    bounds_data = m.get("bounds") or {}
+    ba = at.key(m, "bounds")
+    mapping(bounds_data, ba, set(scenario.planes))
+    planes = {}
+    for plane in scenario.planes:
+        given = bounds_data.get(plane, {})
+        pa = ba.key(bounds_data, plane)
+        mapping(given, pa, {"q", "r", "horizon"})
+        merged = {**DEFAULT_BOUNDS[plane], **given}
+        n = len(PLANES[plane].states)
+        if not isinstance(merged["q"], list) or len(merged["q"]) != n:
+            raise pa.key(given, "q").error(f"needs {n} [lower, upper] pairs (one per state)")
+        if not isinstance(merged["r"], list) or len(merged["r"]) != 1:
+            raise pa.key(given, "r").error("needs 1 [lower, upper] pair")
+        q = tuple(interval(v, pa.key(given, "q").index(i, v)) for i, v in enumerate(merged["q"]))
+        r = tuple(interval(v, pa.key(given, "r").index(i, v)) for i, v in enumerate(merged["r"]))
+        h = interval(merged["horizon"], pa.key(given, "horizon"), integers=True)
+        if h[0] < 1:
+            raise pa.key(given, "horizon").error("the horizon must be >= 1")
+        for kind, ivs in (("q", q), ("r", r)):
+            if coords[kind] == "log" and any(lo <= 0 for lo, _ in ivs):
+                raise pa.key(given, kind).error("log coordinates need positive lower bounds")
+        planes[plane] = PlaneSearch(q, r, (int(h[0]), int(h[1])))
+    return SearchSpec(MappingProxyType(planes), MappingProxyType(coords))
+
+
+def _algorithms(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
+    if not isinstance(value, list) or not value:
+        raise at.error("must be a non-empty list of algorithm names or {name, label, options}")
+    out, labels = [], set()
+    for i, item in enumerate(value):
+        a = at.index(i, item)
+        if isinstance(item, str):
+            item = {"name": item}
+        m = mapping(item, a, {"name", "label", "options"}, required=("name",))
+        method = string(m["name"], a.key(m, "name"), sorted(METHODS))
+        label = string(m.get("label", method), a.key(m, "label"))
+        if label in labels:
+            raise a.error(f"duplicate algorithm label {label!r}; give each a distinct 'label'")
+        labels.add(label)
+        options = dict(mapping(m.get("options") or {}, a.key(m, "options"),
+                                set(m.get("options") or {})))
+        try:
+            METHODS[method].resolve_options(options)
+        except (ValueError, TypeError) as exc:
+            raise a.key(m, "options").error(str(exc)) from None
+        out.append(AlgorithmSpec(label, method, MappingProxyType(options)))
+    return tuple(out)
+
+
+def _budget(value: Any, at: At) -> Budget:
+    m = mapping(value, at, {"pop_size", "iterations", "evaluations"})
+    pop = integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2)
+    it = m.get("iterations")
+    ev = m.get("evaluations")
+    if (it is None) == (ev is None):
+        raise at.error("give exactly one of 'iterations' and 'evaluations'")
+    return Budget(pop,
+                  None if it is None else integer(it, at.key(m, "iterations"), minimum=1),
+                  None if ev is None else integer(ev, at.key(m, "evaluations"), minimum=1))
+
+
+def _outputs(value: Any, at: At) -> Outputs:
+    m = mapping(value or {}, at, {f.name for f in dataclasses.fields(Outputs)})
+    return Outputs(**{k: boolean(v, at.key(m, k)) for k, v in m.items()})
+
+
+def weights_section(value: Any, at: At, scenario: Scenario) -> dict[str, Weights]:
+    try:
+        return resolve_weights(scenario, value)
+    except InputError as exc:
+        raise at.error(str(exc)) from None
+
+
+def _robust(value: Any, at: At) -> Mapping[str, Any] | None:
+    if value is None:
+        return None
+    from auv_mj.perturbations import parse_robust_fitness  # robust tuning over perturbed plants
+
+    try:
+        return parse_robust_fitness(value)
+    except InputError as exc:
+        raise at.error(str(exc)) from None
