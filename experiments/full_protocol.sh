@@ -6,7 +6,10 @@
 #   VARIANTS="linear_5 mujoco_5" bash experiments/full_protocol.sh heading_w1
 set -euo pipefail
 cd "$(dirname "$0")/.."
-configs=("${@:-heading_w1 heading_w2 depth_w3 depth_six depth_six_equal_evals}")
+# depth_w3 (paper Tables 7/8, IBKA vs BKA) is not in the default list: run i of an algorithm does not
+# depend on the other algorithms of a config (tests/experiment/test_runner.py), so its runs are
+# exactly the IBKA and BKA rows of depth_six. `bash experiments/full_protocol.sh depth_w3` runs it.
+configs=("${@:-heading_w1 heading_w2 depth_six depth_six_equal_evals}")
 extra=()
 [ "${RESUME:-0}" = "1" ] && extra+=(--resume)
 for v in ${VARIANTS:-}; do extra+=(--variant "$v"); done
