@@ -120,6 +120,6 @@ def build_blueprint(episodes: Sequence[EpisodeLayout] = (),
     body = tabs[0] if len(tabs) == 1 else rrb.Tabs(*tabs, active_tab=0)
     if not tabs:
         body = rrb.Vertical(rrb.TextLogView(name="Empty recording", origin="/"))
-    return rrb.Blueprint(body, rrb.TimePanel(timeline=timeline, expanded=True),
+    return rrb.Blueprint(body, rrb.TimePanel(timeline=timeline, state=rrb.PanelState.Expanded),
                          rrb.SelectionPanel(state=rrb.PanelState.Collapsed), collapse_panels=False,
                          auto_views=False)
