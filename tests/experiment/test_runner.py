@@ -50,20 +50,20 @@ def test_serial_run_writes_every_run_with_its_budget(tiny_config, tmp_path):
 def test_a_run_does_not_depend_on_the_other_algorithms_of_the_config(tiny_config, tmp_path):
     """Run i of an algorithm is the same whichever algorithms share the config: depth_w3.yaml
     (IBKA, BKA) reproduces the IBKA and BKA rows of depth_six.yaml (six algorithms) exactly."""
-    (both,) = load_config(tiny_config)
+    text = tiny_config.read_text()
+    subset = text.replace("algorithms: [ibka, {name: pso, label: pso}]", "algorithms: [ibka]")
+    assert subset != text
     alone_path = tmp_path / "alone.yaml"
-    alone_path.write_text(tiny_config.read_text().replace(
-        "algorithms: [ibka, {name: pso, label: pso}]", "algorithms: [ibka]"))
-    (alone,) = load_config(alone_path)
+    alone_path.write_text(subset)
+    (both,), (alone,) = load_config(tiny_config), load_config(alone_path)
     ref = _records(run_experiment(both, tmp_path / "both", backend="serial", progress=False))
     sub = _records(run_experiment(alone, tmp_path / "alone", backend="serial", progress=False))
     assert sub and set(sub) < set(ref)
+    config_fields = {"config_hash", "experiment"}  # the configs differ, the runs must not
     for key, rec in sub.items():
-        other = dict(ref[key])
-        for field in ("config_hash", "experiment"):  # the config differs, the run does not
-            rec.pop(field, None)
-            other.pop(field, None)
-        assert rec == other
+        assert ({k: v for k, v in rec.items() if k not in config_fields}
+                == {k: v for k, v in ref[key].items() if k not in config_fields})
+
 
 @pytest.mark.slow
 def test_results_identical_whatever_the_backend_and_workers(tiny_config, tmp_path):
