@@ -238,19 +238,21 @@ def _run_run(args: argparse.Namespace) -> int:
     from auv_mj.experiment.config import load_config
     from auv_mj.experiment.runner import run_experiment
     from auv_mj.report.experiment import build_reports
+    from auv_mj.study.backends import check_backend
+    from auv_mj.study.folder import claim_folder
 
+    check_backend(args.backend, args.workers, args.scheduler)
     configs = load_config(args.config, args.variant)
     out = Path(args.out) if args.out else Path("results") / Path(args.config).stem
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers must be >= 1, got {args.workers}")
     multi = len(configs) > 1 or "/" in configs[0].name
-    for cfg in configs:
-        target = out / cfg.name.split("/", 1)[1] if multi else out
-        print(f"auv-mj: {cfg.name} -> {target}", file=sys.stderr)
-        run_experiment(cfg, target, workers=args.workers, backend=args.backend,
-                       scheduler=args.scheduler, resume=args.resume, runs=args.runs,
-                       progress=False if args.no_progress else None)
-    build_reports(out)
+    with claim_folder(out, "experiment"):  # the variants' folders are inside: one owner
+        for cfg in configs:
+            target = out / cfg.name.split("/", 1)[1] if multi else out
+            print(f"auv-mj: {cfg.name} -> {target}", file=sys.stderr)
+            run_experiment(cfg, target, workers=args.workers, backend=args.backend,
+                           scheduler=args.scheduler, resume=args.resume, runs=args.runs,
+                           progress=False if args.no_progress else None)
+        build_reports(out)
     print(f"auv-mj: results in {out}", file=sys.stderr)
     return 0
 
@@ -260,9 +262,19 @@ def _add_report(p: argparse.ArgumentParser) -> None:
 
 
 def _run_report(args: argparse.Namespace) -> int:
-    from auv_mj.report.experiment import build_reports
+    from pathlib import Path
 
-    for s in build_reports(args.dir):
+    from auv_mj.report.experiment import build_reports, experiment_dirs
+    from auv_mj.study.folder import FolderLock, check_kind
+
+    root = Path(args.dir)
+    if not root.is_dir():
+        raise InputError(f"{root}: no such results folder")
+    for d in experiment_dirs(root):
+        check_kind(d, "experiment")
+    with FolderLock(root):  # no run may write while the report is rebuilt
+        summaries = build_reports(root)
+    for s in summaries:
         print(f"auv-mj: report of {s['experiment']} rebuilt", file=sys.stderr)
     return 0
 
@@ -300,8 +312,6 @@ def _add_robustness(p: argparse.ArgumentParser) -> None:
 def _run_robustness(args: argparse.Namespace) -> int:
     from auv_mj.robustness import run_robustness
 
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers must be >= 1, got {args.workers}")
     out = run_robustness(args.config, args.out, workers=args.workers, backend=args.backend,
                          scheduler=args.scheduler, progress=False if args.no_progress else None,
                          resume=args.resume)

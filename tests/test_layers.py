@@ -1,4 +1,5 @@
-"""The package's layers: a lower layer never imports a higher one (including lazy imports)."""
+"""The package's layers: a lower layer never imports a higher one (including lazy imports); no
+module uses another module's private (``_name``) names."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ RANKS = {
     "scenarios": 5, "metrics": 5,
     "closedloop": 6,
     "perturbations": 7,
+    "study": 7,  # the pipeline every study runs on: config sections, backends, store, folder lock
     "optim": 1,  # independent of the vehicle: it sees only a function and bounds
     "experiment": 8,
     "record": 9, "report": 9,
@@ -60,3 +62,44 @@ def test_no_upward_imports():
             if target != unit and RANKS.get(target, 0) > RANKS[unit]:
                 bad.append(f"{path.relative_to(PACKAGE)} imports auv_mj.{target}")
     assert not bad, "\n".join(sorted(bad))
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(PACKAGE.parent).with_suffix("")
+    parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+    return ".".join(parts)
+
+
+def _private_uses(path: Path) -> list[str]:
+    """``from auv_mj.x import _name`` and ``alias._name`` (alias an imported auv_mj module) where
+    ``auv_mj.x`` is another module than ``path``."""
+    this = _module_name(path)
+    tree = ast.parse(path.read_text())
+    out, aliases = [], {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("auv_mj"):
+            for alias in node.names:
+                target = f"{node.module}.{alias.name}"
+                if alias.name.startswith("_") and node.module != this:
+                    out.append(f"{node.lineno}: from {node.module} import {alias.name}")
+                elif not alias.name.startswith("_"):
+                    aliases[alias.asname or alias.name] = target
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.startswith("auv_mj") and alias.asname:
+                    aliases[alias.asname] = alias.name
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and node.attr.startswith("_")
+                and not node.attr.startswith("__") and isinstance(node.value, ast.Name)
+                and node.value.id in aliases and aliases[node.value.id] != this):
+            target = aliases[node.value.id]
+            if (PACKAGE.parent / Path(*target.split("."))).with_suffix(".py").exists() or (
+                    PACKAGE.parent / Path(*target.split(".")) / "__init__.py").exists():
+                out.append(f"{node.lineno}: {node.value.id}.{node.attr} ({target})")
+    return out
+
+
+def test_no_private_names_across_modules():
+    bad = [f"{path.relative_to(PACKAGE)}:{use}" for path in sorted(PACKAGE.rglob("*.py"))
+           for use in _private_uses(path)]
+    assert not bad, "make these public (or move them):\n" + "\n".join(bad)

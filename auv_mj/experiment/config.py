@@ -23,7 +23,7 @@ from typing import Any
 
 from auv_mj.closedloop.options import MPCOptions, PlantOptions
 from auv_mj.errors import InputError
-from auv_mj.experiment.schema import At, integer, mapping, string
+from auv_mj.study.schema import At, integer, mapping, safe_name, string
 from auv_mj.experiment.sections import (
     COORDS,
     DEFAULT_BOUNDS,
@@ -32,17 +32,14 @@ from auv_mj.experiment.sections import (
     Outputs,
     PlaneSearch,
     SearchSpec,
-    _algorithms,
-    _budget,
-    _outputs,
-    _robust,
-    _scenario,
-    _search,
-    mpc_section,
-    plant_section,
-    weights_section,
+    algorithms_section,
+    budget_section,
+    outputs_section,
+    robust_section,
+    search_section,
 )
-from auv_mj.experiment.yamlio import LocatedDict, load_yaml
+from auv_mj.study.sections import mpc_section, plant_section, scenario_section, weights_section
+from auv_mj.study.yamlio import LocatedDict, load_yaml
 from auv_mj.metrics import Weights
 from auv_mj.scenarios import Scenario
 
@@ -116,10 +113,11 @@ def build_config(data: Mapping[str, Any], file: str, variant: str | None = None)
     at = At(file)
     m = mapping(data, at, TOP_KEYS - {"variants"},
                  required=("scenario", "plant", "search", "algorithms", "budget", "runs", "seed"))
-    name = string(m.get("name", Path(file).stem), at.key(m, "name"))
+    name = (safe_name(m["name"], at.key(m, "name"), "experiment name") if "name" in m
+            else Path(file).stem)
     if variant:
         name = f"{name}/{variant}"
-    scenario = _scenario(m["scenario"], at.key(m, "scenario"))
+    scenario = scenario_section(m["scenario"], at.key(m, "scenario"))
     cfg = ExperimentConfig(
         name=name,
         description=string(m.get("description", ""), at.key(m, "description")),
@@ -127,13 +125,13 @@ def build_config(data: Mapping[str, Any], file: str, variant: str | None = None)
         plant=plant_section(m["plant"], at.key(m, "plant")),
         mpc=mpc_section(m.get("mpc") or {}, at.key(m, "mpc")),
         weights=MappingProxyType(weights_section(m.get("weights"), at.key(m, "weights"), scenario)),
-        search=_search(m["search"], at.key(m, "search"), scenario),
-        algorithms=_algorithms(m["algorithms"], at.key(m, "algorithms")),
-        budget=_budget(m["budget"], at.key(m, "budget")),
+        search=search_section(m["search"], at.key(m, "search"), scenario),
+        algorithms=algorithms_section(m["algorithms"], at.key(m, "algorithms")),
+        budget=budget_section(m["budget"], at.key(m, "budget")),
         runs=integer(m["runs"], at.key(m, "runs"), minimum=1),
         seed=integer(m["seed"], at.key(m, "seed"), minimum=0),
-        outputs=_outputs(m.get("outputs"), at.key(m, "outputs")),
-        robust=_robust(m.get("robust"), at.key(m, "robust")),
+        outputs=outputs_section(m.get("outputs"), at.key(m, "outputs")),
+        robust=robust_section(m.get("robust"), at.key(m, "robust")),
         source=file,
         data=m,
     )
@@ -156,6 +154,8 @@ def load_config(path: str | Path, variants: Sequence[str] | None = None) -> list
         return [build_config(base, str(path))]
     vm = mapping(var, at.key(m, "variants"), set(var) if isinstance(var, Mapping) else set())
     names = list(vm)
+    for v in names:
+        safe_name(v, at.key(m, "variants").key(vm, v), "variant name")
     if variants:
         unknown = [v for v in variants if v not in vm]
         if unknown:

@@ -1,4 +1,4 @@
-"""``auv-mj run``: plan the runs of an experiment, execute them on a backend, write the results.
+"""``auv-mj run``: the experiment study on the one pipeline (:mod:`auv_mj.study.pipeline`).
 
 Every (algorithm, run index) is one task. Finished runs are written at once (atomically) by the main
 process; with ``resume`` the runs already on disk (for the same config hash) are skipped, so an
@@ -11,17 +11,17 @@ report (tables, figures, Rerun recording, claims) is built on top by :mod:`auv_m
 from __future__ import annotations
 
 import dataclasses
-import sys
-import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import ClassVar
 
 from auv_mj.closedloop import baseline_controller, run_episode
-from auv_mj.experiment.backends import run_tasks
+from auv_mj.errors import InputError
 from auv_mj.experiment.config import ExperimentConfig, resolved_dict
-from auv_mj.experiment.store import ResultStore, config_hash
-from auv_mj.experiment.tasks import RunTask, run_seed
+from auv_mj.experiment.tasks import RunTask, execute, run_seed
 from auv_mj.optim import METHODS
+from auv_mj.study.pipeline import StudyRun, run_study
+from auv_mj.study.store import ResultStore, config_hash
 
 
 def run_budget(cfg: ExperimentConfig, label: str) -> int:
@@ -40,74 +40,57 @@ def plan_tasks(cfg: ExperimentConfig, chash: str, runs: int) -> list[RunTask]:
             for a in cfg.algorithms for i in range(runs)]
 
 
-class _Progress:
-    """A tqdm bar over evaluations, with runs done and time left (quiet when not a terminal)."""
+class ExperimentStudy:
+    """An experiment on the study pipeline (:func:`auv_mj.study.pipeline.run_study`): one task per
+    (algorithm, run index), one run file per task, then the baseline and the timing."""
 
-    def __init__(self, cfg: ExperimentConfig, tasks: Sequence[RunTask], done: int, enabled: bool):
-        from tqdm import tqdm
+    kind: ClassVar[str] = "experiment"
+    execute = staticmethod(execute)
 
-        self.budget = {t.key: run_budget(cfg, t.label) for t in tasks}
-        self.total_runs = len(tasks) + done
-        self.runs_done = done
-        self.seen: dict[str, int] = {}
-        self.bar = tqdm(total=sum(self.budget.values()), unit="eval", disable=not enabled,
-                        desc=self._desc(), dynamic_ncols=True, file=sys.stderr)
+    def __init__(self, cfg: ExperimentConfig, out: str | Path):
+        self.cfg = cfg
+        self.resolved = resolved_dict(cfg)
+        self.chash = config_hash(self.resolved)
+        self.store = ResultStore(out)
+        self.root = self.store.root
 
-    def _desc(self) -> str:
-        return f"runs {self.runs_done}/{self.total_runs}"
+    def prepare(self, resume: bool) -> None:
+        self.store.prepare(self.resolved, self.chash, resume=resume)
 
-    def progress(self, key: str, nfev: int) -> None:
-        nfev = min(nfev, self.budget.get(key, nfev))
-        delta = nfev - self.seen.get(key, 0)
-        if delta > 0:
-            self.seen[key] = nfev
-            self.bar.update(delta)
+    def plan(self) -> list[RunTask]:
+        return plan_tasks(self.cfg, self.chash, self.cfg.runs)
 
-    def finished(self, key: str) -> None:
-        self.progress(key, self.budget.get(key, 0))
-        self.runs_done += 1
-        self.bar.set_description(self._desc())
+    def finished(self, tasks: Sequence[RunTask]) -> set[str]:
+        return {t.key for t in tasks if self.store.has_run(t.label, t.run, self.chash)}
 
-    def close(self) -> None:
-        self.bar.close()
+    def save(self, task: RunTask, record: dict) -> None:
+        self.store.save_run(record)
+
+    def weight(self, task: RunTask) -> int:
+        return run_budget(self.cfg, task.label)
+
+    def finish(self, run: StudyRun) -> None:
+        _write_baseline(self.cfg, self.store)
+        meta = self.store.read_json("timing.json") or {"sessions": []}
+        meta["sessions"].append({"runs": run.ran, "wall_time_s": run.wall_time_s,
+                                 "backend": run.backend, "workers": run.workers})
+        self.store.write_json("timing.json", meta)
 
 
 def run_experiment(cfg: ExperimentConfig, out: str | Path, *, workers: int | None = None,
                    backend: str = "local", scheduler: str | None = None, resume: bool = False,
                    runs: int | None = None, progress: bool | None = None) -> Path:
-    """Run (or finish, with ``resume``) one experiment into the folder ``out``; return it."""
-    n_runs = cfg.runs if runs is None else int(runs)
-    if n_runs < 1:
-        from auv_mj.errors import InputError
+    """Run (or finish, with ``resume``) one experiment into the folder ``out``; return it.
 
-        raise InputError(f"--runs must be >= 1, got {n_runs}")
-    cfg = dataclasses.replace(cfg, runs=n_runs)
-    resolved = resolved_dict(cfg)
-    chash = config_hash(resolved)
-    store = ResultStore(out)
-    store.prepare(resolved, chash, resume=resume)
-    tasks = plan_tasks(cfg, chash, n_runs)
-    todo = [t for t in tasks if not store.has_run(t.label, t.run, chash)]
-    show = sys.stderr.isatty() if progress is None else progress
-    bar = _Progress(cfg, todo, len(tasks) - len(todo), show)
-    t0 = time.perf_counter()
-
-    def on_done(task: RunTask, record: dict) -> None:
-        store.save_run(record)
-        bar.finished(task.key)
-
-    try:
-        run_tasks(todo, on_done, bar.progress, backend=backend, workers=workers,
-                  scheduler=scheduler)
-    finally:
-        bar.close()
-    elapsed = time.perf_counter() - t0
-    _write_baseline(cfg, store)
-    meta = store.read_json("timing.json") or {"sessions": []}
-    meta["sessions"].append({"runs": len(todo), "wall_time_s": elapsed, "backend": backend,
-                             "workers": workers})
-    store.write_json("timing.json", meta)
-    return store.root
+    ``runs`` overrides the config's number of runs (validated here, the edge of the API)."""
+    if runs is not None:
+        if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+            raise InputError(f"--runs must be an integer >= 1, got {runs!r}")
+        cfg = dataclasses.replace(cfg, runs=runs)
+    study = ExperimentStudy(cfg, out)
+    run_study(study, backend=backend, workers=workers, scheduler=scheduler, resume=resume,
+              progress=progress, label="runs", unit="eval")
+    return study.root
 
 
 def _write_baseline(cfg: ExperimentConfig, store: ResultStore) -> None:

@@ -1,25 +1,22 @@
-"""The sections of an experiment config and their parsers: scenario, plant, mpc, weights, search,
-algorithms, budget, outputs and robust.
+"""The sections only an experiment config has, and their parsers: search, algorithms, budget,
+outputs and robust.
 
 Each parser validates one section's plain data (with its line information) into its value and
-raises :class:`~auv_mj.errors.InputError` naming the file, line and key. The robustness study
-configs (:mod:`auv_mj.robustness.config`) share the plant, mpc and weights parsers.
+raises :class:`~auv_mj.errors.InputError` naming the file, line and key. The sections every study
+shares (scenario, plant, mpc, weights) are in :mod:`auv_mj.study.sections`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
 
-from auv_mj.closedloop.options import MPCOptions, PlantOptions, resolve_weights
 from auv_mj.errors import InputError
-from auv_mj.experiment.schema import At, boolean, integer, interval, mapping, number, string
-from auv_mj.metrics import Weights
 from auv_mj.optim import METHODS
-from auv_mj.scenarios import PLANES, Scenario, scenario_from_dict
+from auv_mj.scenarios import PLANES, Scenario
+from auv_mj.study.schema import At, boolean, integer, interval, mapping, safe_name, string
 
 #: The protocol's search spaces (Tables 1 and 2): bounds of diag(Q), R and Np per plane.
 DEFAULT_BOUNDS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
@@ -72,90 +69,7 @@ class Outputs:
 
 
 # ---- sections ------------------------------------------------------------------------------------
-def _scenario(value: Any, at: At) -> Scenario:
-    try:
-        return scenario_from_dict(value, where="scenario")
-    except InputError as exc:
-        raise at.error(str(exc).removeprefix("scenario: ").removeprefix("scenario")) from None
-
-
-_PLANT_KEYS = {"kind", "rpm_limit", "timestep", "current_ned", "input_delay_steps",
-               "feedback_noise", "noise_seed", "max_roll_deg", "max_pitch_deg",
-               "divergence_penalty"}
-
-
-def plant_section(value: Any, at: At) -> PlantOptions:
-    m = mapping(value, at, _PLANT_KEYS, required=("kind",))
-    kw: dict[str, Any] = {"kind": string(m["kind"], at.key(m, "kind"), ("linear", "mujoco"))}
-    for key in ("rpm_limit", "timestep", "max_roll_deg", "max_pitch_deg", "divergence_penalty"):
-        if key in m:
-            kw[key] = number(m[key], at.key(m, key), positive=True)
-    if "input_delay_steps" in m:
-        kw["input_delay_steps"] = integer(m["input_delay_steps"], at.key(m, "input_delay_steps"),
-                                           minimum=0)
-    if "noise_seed" in m:
-        kw["noise_seed"] = integer(m["noise_seed"], at.key(m, "noise_seed"), minimum=0)
-    if "current_ned" in m:
-        c = m["current_ned"]
-        a = at.key(m, "current_ned")
-        if not isinstance(c, list) or len(c) != 3:
-            raise a.error("must be [VN, VE, VD] in m/s")
-        kw["current_ned"] = tuple(number(v, a) for v in c)
-    if "feedback_noise" in m:
-        fn = mapping(m["feedback_noise"], at.key(m, "feedback_noise"), set(PLANES))
-        noise = {}
-        for plane, std in fn.items():
-            a = at.key(m, "feedback_noise").key(fn, plane)
-            n = len(PLANES[plane].states)
-            if not isinstance(std, list) or len(std) != n:
-                raise a.error(f"needs {n} standard deviations ({', '.join(PLANES[plane].states)})")
-            noise[plane] = tuple(number(v, a, minimum=0.0) for v in std)
-        kw["feedback_noise"] = MappingProxyType(noise)
-    return PlantOptions(**kw)
-
-
-_MPC_KEYS = {"fin_limit_deg", "du_max_deg", "state_bounds", "model_method", "model_speed",
-             "osqp", "shortcut", "active_set_warm"}
-
-
-def mpc_section(value: Any, at: At) -> MPCOptions:
-    m = mapping(value, at, _MPC_KEYS)
-    kw: dict[str, Any] = {}
-    if "fin_limit_deg" in m:
-        kw["fin_limit_rad"] = math.radians(number(m["fin_limit_deg"], at.key(m, "fin_limit_deg"),
-                                                   positive=True))
-    if "du_max_deg" in m and m["du_max_deg"] is not None:
-        kw["du_max_rad"] = math.radians(number(m["du_max_deg"], at.key(m, "du_max_deg"),
-                                                positive=True))
-    if "model_method" in m:
-        kw["model_method"] = string(m["model_method"], at.key(m, "model_method"),
-                                     ("analytic", "numeric"))
-    if "model_speed" in m and m["model_speed"] is not None:
-        kw["model_speed"] = number(m["model_speed"], at.key(m, "model_speed"), positive=True)
-    for key in ("shortcut", "active_set_warm"):
-        if key in m:
-            kw[key] = boolean(m[key], at.key(m, key))
-    if "osqp" in m:
-        kw["osqp"] = dict(mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {})))
-    if "state_bounds" in m:
-        sb = mapping(m["state_bounds"], at.key(m, "state_bounds"), set(PLANES))
-        bounds = {}
-        for plane, b in sb.items():
-            a = at.key(m, "state_bounds").key(sb, plane)
-            bm = mapping(b, a, {"min", "max"}, required=("min", "max"))
-            n = len(PLANES[plane].states)
-            lo, hi = [], []
-            for key, out in (("min", lo), ("max", hi)):
-                vals = bm[key]
-                if not isinstance(vals, list) or len(vals) != n:
-                    raise a.key(bm, key).error(f"needs {n} values (use .inf for none)")
-                out.extend(float(v) for v in vals)
-            bounds[plane] = (tuple(lo), tuple(hi))
-        kw["state_bounds"] = MappingProxyType(bounds)
-    return MPCOptions(**kw)
-
-
-def _search(value: Any, at: At, scenario: Scenario) -> SearchSpec:
+def search_section(value: Any, at: At, scenario: Scenario) -> SearchSpec:
     m = mapping(value, at, {"coords", "bounds"}, required=("coords",))
     ca = at.key(m, "coords")
     c = m["coords"]
@@ -191,7 +105,7 @@ def _search(value: Any, at: At, scenario: Scenario) -> SearchSpec:
     return SearchSpec(MappingProxyType(planes), MappingProxyType(coords))
 
 
-def _algorithms(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
+def algorithms_section(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
     if not isinstance(value, list) or not value:
         raise at.error("must be a non-empty list of algorithm names or {name, label, options}")
     out, labels = [], set()
@@ -201,7 +115,7 @@ def _algorithms(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
             item = {"name": item}
         m = mapping(item, a, {"name", "label", "options"}, required=("name",))
         method = string(m["name"], a.key(m, "name"), sorted(METHODS))
-        label = string(m.get("label", method), a.key(m, "label"))
+        label = safe_name(m.get("label", method), a.key(m, "label"), "algorithm label")
         if label in labels:
             raise a.error(f"duplicate algorithm label {label!r}; give each a distinct 'label'")
         labels.add(label)
@@ -215,7 +129,7 @@ def _algorithms(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
     return tuple(out)
 
 
-def _budget(value: Any, at: At) -> Budget:
+def budget_section(value: Any, at: At) -> Budget:
     m = mapping(value, at, {"pop_size", "iterations", "evaluations"})
     pop = integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2)
     it = m.get("iterations")
@@ -227,19 +141,12 @@ def _budget(value: Any, at: At) -> Budget:
                   None if ev is None else integer(ev, at.key(m, "evaluations"), minimum=1))
 
 
-def _outputs(value: Any, at: At) -> Outputs:
+def outputs_section(value: Any, at: At) -> Outputs:
     m = mapping(value or {}, at, {f.name for f in dataclasses.fields(Outputs)})
     return Outputs(**{k: boolean(v, at.key(m, k)) for k, v in m.items()})
 
 
-def weights_section(value: Any, at: At, scenario: Scenario) -> dict[str, Weights]:
-    try:
-        return resolve_weights(scenario, value)
-    except InputError as exc:
-        raise at.error(str(exc)) from None
-
-
-def _robust(value: Any, at: At) -> Mapping[str, Any] | None:
+def robust_section(value: Any, at: At) -> Mapping[str, Any] | None:
     if value is None:
         return None
     from auv_mj.perturbations import parse_robust_fitness  # robust tuning over perturbed plants

@@ -13,7 +13,6 @@ the order and place of execution.
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -22,6 +21,7 @@ import numpy as np
 
 from auv_mj.experiment.config import ExperimentConfig, build_config
 from auv_mj.experiment.problem import TuningProblem, controller_from_vector
+from auv_mj.study.store import finite_or_none
 
 
 def run_seed(base_seed: int, run: int) -> int:
@@ -77,10 +77,6 @@ def execute(task: RunTask, progress: ProgressFn | None = None) -> dict[str, Any]
     return record
 
 
-def _finite(v: float) -> float | None:
-    return float(v) if math.isfinite(v) else None
-
-
 def run_record(task: RunTask, cfg: ExperimentConfig, result, best, episode, n_episodes: int,
                wall: float) -> dict[str, Any]:
     """The JSON record of one finished run."""
@@ -96,8 +92,8 @@ def run_record(task: RunTask, cfg: ExperimentConfig, result, best, episode, n_ep
         "pop_size": res.get("pop_size"),
         "best_x": res.get("x"),
         "best_controller": best.to_dict(),
-        "best_fitness": _finite(result.fun),
-        "nominal_fitness": _finite(episode.fitness),
+        "best_fitness": finite_or_none(result.fun),
+        "nominal_fitness": finite_or_none(episode.fitness),
         "metrics": episode.metrics,
         "diverged": episode.diverged,
         "nfev": int(result.nfev),

@@ -29,7 +29,7 @@ import yaml
 from auv_mj.closedloop import Controller, EpisodeResult, baseline_controller, run_episodes
 from auv_mj.errors import InputError
 from auv_mj.experiment.config import ExperimentConfig, build_config
-from auv_mj.experiment.store import ResultStore, write_text_atomic
+from auv_mj.study.store import ResultStore, write_text_atomic
 from auv_mj.report import stats
 from auv_mj.report.claims import claims_overview, experiment_claims, render_claims
 

@@ -25,9 +25,9 @@ import yaml
 
 from auv_mj.closedloop import Controller, MPCOptions, PlantOptions, baseline_controller
 from auv_mj.errors import InputError
-from auv_mj.experiment.config import mpc_section, plant_section, weights_section
-from auv_mj.experiment.schema import At, boolean, integer, mapping, string
-from auv_mj.experiment.yamlio import LocatedDict, load_yaml
+from auv_mj.study.schema import At, boolean, integer, mapping, safe_name, string
+from auv_mj.study.sections import mpc_section, plant_section, weights_section
+from auv_mj.study.yamlio import LocatedDict, load_yaml
 from auv_mj.metrics import Weights
 from auv_mj.perturbations import (
     FamilySpec,
@@ -275,7 +275,7 @@ def _controllers(value: Any, at: At, scenario: Scenario, base_dir: Path
         kind = given[0]
         name = m.get("name")
         if name is not None:
-            name = string(name, a.key(m, "name"))
+            name = safe_name(name, a.key(m, "name"), "controller name")
         entries: list[tuple[str, Controller, dict[str, Any]]] = []
         if kind == "baseline":
             if not boolean(m["baseline"], a.key(m, "baseline")):
@@ -313,7 +313,7 @@ def _study(value: Any, at: At, base_dir: Path) -> Study:
         scenario = scenario_from_dict(m["scenario"], where="scenario")
     except InputError as exc:
         raise at.key(m, "scenario").error(str(exc).removeprefix("scenario: ")) from None
-    name = string(m.get("name", scenario.name), at.key(m, "name"))
+    name = safe_name(m.get("name", scenario.name), at.key(m, "name"), "study name")
     weights = weights_section(m.get("weights"), at.key(m, "weights"), scenario)
     ctrls = _controllers(m["controllers"], at.key(m, "controllers"), scenario, base_dir)
     return Study(name, scenario, MappingProxyType(weights), tuple(ctrls))
@@ -332,6 +332,8 @@ def _families(value: Any, at: At) -> tuple[FamilySpec, ...]:
         except InputError as exc:
             where = f"{a.file}:{a.line}" if a.line else a.file
             raise InputError(f"{where}: {exc}") from None
+        safe_name(spec.name, a.key(item, "name") if isinstance(item, Mapping) else a,
+                  "family label")
         if spec.name in seen:
             raise a.error(f"duplicate family label {spec.name!r}; give each entry a distinct "
                           f"'name'")
@@ -346,7 +348,8 @@ def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | N
     at = At(file)
     base_dir = Path(file).resolve().parent if base_dir is None else base_dir
     m = mapping(data, at, TOP_KEYS, required=("studies",))
-    name = string(m.get("name", Path(file).stem), at.key(m, "name"))
+    name = (safe_name(m["name"], at.key(m, "name"), "study config name") if "name" in m
+            else Path(file).stem)
     pa = at.key(m, "plant")
     raw_plant = m.get("plant") or LocatedDict()
     if not isinstance(raw_plant, Mapping):

@@ -30,7 +30,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from auv_mj.experiment.store import write_json_atomic, write_text_atomic
+from auv_mj.study.store import write_json_atomic, write_text_atomic
 from auv_mj.perturbations import plant_set_summary
 from auv_mj.robustness.config import RobustnessConfig
 from auv_mj.robustness.figures import (

@@ -6,26 +6,27 @@ The chunks are fixed by the config (``chunk_size``), a chunk carries the resolve
 rebuilds its samples from the seed, so the numbers are the same whatever the backend and the number
 of workers.
 
-Backends are the experiment runner's (:mod:`auv_mj.experiment.backends`): ``serial``, ``local`` (a
-spawn process pool, rebuilt if a worker dies; workers exit if the main process dies) and ``dask``.
-Each finished chunk is written to ``DIR/chunks/`` at once; ``resume`` skips the chunks on disk.
+The study runs on the one pipeline (:mod:`auv_mj.study.pipeline`): the backends ``serial``, ``local``
+(a spawn process pool, rebuilt if a worker dies; workers exit if the main process dies) and
+``dask``, the folder lock and kind check. Each finished chunk is written to ``DIR/chunks/`` at
+once; ``resume`` skips the chunks on disk.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
-import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from auv_mj.errors import InputError
 from auv_mj.perturbations import evaluate_plant_set, fin_saturation
 from auv_mj.robustness.config import RobustnessConfig, load_study_config, rebuild
-
+from auv_mj.study.pipeline import StudyRun, run_study
+from auv_mj.study.store import config_hash, finite_or_none, write_json_atomic, write_text_atomic
+from auv_mj.study.yamlio import dump_yaml
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,25 +85,21 @@ def execute_chunk(task: ChunkTask) -> list[dict[str, Any]]:
     out = []
     for named, row in zip(study.controllers, table, strict=True):
         for sample, ep in zip(samples, row, strict=True):
-            out.append(run_record(study.name, named.name, sample, ep, limit, wall))
+            out.append(sample_record(study.name, named.name, sample, ep, limit, wall))
     return out
 
 
-def _finite(v: float) -> float | None:
-    return float(v) if math.isfinite(v) else None
-
-
-def run_record(study: str, controller: str, sample, ep, limit_rad: float,
+def sample_record(study: str, controller: str, sample, ep, limit_rad: float,
                wall: float = 0.0) -> dict[str, Any]:
-    """The per-run numbers of one episode (JSON-ready)."""
+    """The numbers of one (controller, plant sample) episode (JSON-ready)."""
     sat = fin_saturation(ep, limit_rad)
-    metrics = {p: {k: (None if ep.diverged else _finite(v)) for k, v in m.items()}
+    metrics = {p: {k: (None if ep.diverged else finite_or_none(v)) for k, v in m.items()}
                for p, m in ep.metrics.items()}
     return {
         "study": study, "controller": controller, "condition": sample.condition,
-        "index": sample.index, "fitness": _finite(ep.fitness), "diverged": bool(ep.diverged),
+        "index": sample.index, "fitness": finite_or_none(ep.fitness), "diverged": bool(ep.diverged),
         "reason": ep.reason, "diverged_at": ep.diverged_at, "metrics": metrics,
-        "loop_fitness": {p: _finite(lp.fitness) for p, lp in ep.loops.items()},
+        "loop_fitness": {p: finite_or_none(lp.fitness) for p, lp in ep.loops.items()},
         "saturation": sat, "saturated": bool(any(v > 0.5 for v in sat.values())),
         "mpc_fallbacks": int(ep.mpc_fallbacks), "wall_time_s": wall,
     }
@@ -118,29 +115,6 @@ def chunk_path(root: Path, task: ChunkTask) -> Path:
     return root / "chunks" / (task.key.replace("/", "__") + ".json")
 
 
-def _load_finished(root: Path, tasks: Sequence[ChunkTask], chash: str, resume: bool
-                   ) -> dict[str, list[dict[str, Any]]]:
-    """Chunks already on disk (for this config), by key; refuse to mix configs or to overwrite."""
-    done: dict[str, list[dict[str, Any]]] = {}
-    files = list((root / "chunks").glob("*.json")) if (root / "chunks").exists() else []
-    if files and not resume:
-        raise InputError(f"{root} already holds finished chunks; pass --resume to finish the "
-                         f"missing ones, or choose another --out")
-    for task in tasks:
-        path = chunk_path(root, task)
-        if not path.exists():
-            continue
-        try:
-            data = json.loads(path.read_text())
-        except json.JSONDecodeError:
-            continue
-        if data.get("config_hash") != chash:
-            raise InputError(f"{root} holds results of a different study config; choose another "
-                             f"--out or remove the folder")
-        done[task.key] = data["records"]
-    return done
-
-
 # ---- the study -----------------------------------------------------------------------------------
 def _order(cfg: RobustnessConfig) -> Callable[[Mapping[str, Any]], tuple]:
     s_idx = {s.name: i for i, s in enumerate(cfg.studies)}
@@ -148,6 +122,64 @@ def _order(cfg: RobustnessConfig) -> Callable[[Mapping[str, Any]], tuple]:
     k_idx = {c: i for i, c in enumerate(cfg.conditions)}
     return lambda r: (s_idx[r["study"]], c_idx[(r["study"], r["controller"])],
                       k_idx[r["condition"]], r["index"])
+
+
+class RobustnessStudy:
+    """A robustness study on the study pipeline (:func:`auv_mj.study.pipeline.run_study`): one
+    task per (study, condition, sample range), one chunk file per task, then the report."""
+
+    kind: ClassVar[str] = "robustness"
+    execute = staticmethod(execute_chunk_task)
+
+    def __init__(self, cfg: RobustnessConfig, root: Path):
+        self.cfg, self.root = cfg, root
+        self.chash = config_hash(json.loads(json.dumps(cfg.data)))
+        self.records: list[dict[str, Any]] = []
+        self.resume = False
+
+    def prepare(self, resume: bool) -> None:
+        files = list((self.root / "chunks").glob("*.json")) if (self.root / "chunks").exists() else []
+        if files and not resume:
+            raise InputError(f"{self.root} already holds finished chunks; pass --resume to finish "
+                             f"the missing ones, or choose another --out")
+
+    def plan(self) -> list[ChunkTask]:
+        return plan_chunks(self.cfg)
+
+    def finished(self, tasks: Sequence[ChunkTask]) -> set[str]:
+        """Chunks already on disk (for this config); refuse to mix configs."""
+        done = set()
+        for task in tasks:
+            path = chunk_path(self.root, task)
+            if not path.exists():
+                continue
+            try:
+                data = json.loads(path.read_text())
+            except json.JSONDecodeError:
+                continue
+            if data.get("config_hash") != self.chash:
+                raise InputError(f"{self.root} holds results of a different study config; choose "
+                                 f"another --out or remove the folder")
+            done.add(task.key)
+            self.records.extend(data["records"])
+        return done
+
+    def save(self, task: ChunkTask, records: list[dict[str, Any]]) -> None:
+        write_json_atomic(chunk_path(self.root, task), {"config_hash": self.chash, "key": task.key,
+                                                        "records": records})
+        self.records.extend(records)
+
+    def weight(self, task: ChunkTask) -> int:
+        return (task.stop - task.start) * len(self.cfg.study(task.study).controllers)
+
+    def finish(self, run: StudyRun) -> None:
+        from auv_mj.robustness.report import write_report
+
+        self.records.sort(key=_order(self.cfg))
+        write_text_atomic(self.root / "config.yaml", dump_yaml(dict(self.cfg.data)))
+        meta = {"wall_time_s": run.wall_time_s, "backend": run.backend, "workers": run.workers,
+                "chunks": run.planned, "chunks_resumed": run.resumed, "runs": len(self.records)}
+        write_report(self.root, self.cfg, self.records, meta)
 
 
 def run_robustness(config: str | Path | RobustnessConfig, out: str | Path | None = None, *,
@@ -163,45 +195,8 @@ def run_robustness(config: str | Path | RobustnessConfig, out: str | Path | None
     an interrupted study loses nothing that was finished. Bad input raises
     :class:`~auv_mj.errors.InputError`.
     """
-    from auv_mj.experiment.backends import run_tasks
-    from auv_mj.experiment.store import config_hash, write_json_atomic, write_text_atomic
-    from auv_mj.experiment.yamlio import dump_yaml
-    from auv_mj.robustness.report import write_report
-
     cfg = config if isinstance(config, RobustnessConfig) else load_study_config(config)
     root = Path(out) if out is not None else Path("results") / Path(cfg.source).stem
-    if root.exists() and not root.is_dir():
-        raise InputError(f"--out {root}: is a file")
-    tasks = plan_chunks(cfg)
-    chash = config_hash(json.loads(json.dumps(cfg.data)))
-    finished = _load_finished(root, tasks, chash, resume)
-    todo = [t for t in tasks if t.key not in finished]
-    n_runs = {t.key: (t.stop - t.start) * len(cfg.study(t.study).controllers) for t in tasks}
-    show = sys.stderr.isatty() if progress is None else progress
-    from tqdm import tqdm
-
-    bar = tqdm(total=sum(n_runs.values()), initial=sum(n_runs[k] for k in finished), unit="run",
-               disable=not show, file=sys.stderr, dynamic_ncols=True, desc=cfg.name)
-    records: list[dict[str, Any]] = [r for recs in finished.values() for r in recs]
-
-    def on_done(task: ChunkTask, recs: list) -> None:
-        write_json_atomic(chunk_path(root, task), {"config_hash": chash, "key": task.key,
-                                                   "records": recs})
-        records.extend(recs)
-        bar.update(len(recs))
-
-    root.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    try:
-        run_tasks(todo, on_done, lambda key, n: None, backend=backend, workers=workers,
-                  scheduler=scheduler, execute=execute_chunk_task)
-    finally:
-        bar.close()
-    elapsed = time.perf_counter() - t0
-    records.sort(key=_order(cfg))
-    root.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(root / "config.yaml", dump_yaml(dict(cfg.data)))
-    meta = {"wall_time_s": elapsed, "backend": backend, "workers": workers, "chunks": len(tasks),
-            "chunks_resumed": len(finished), "runs": len(records)}
-    write_report(root, cfg, records, meta)
+    run_study(RobustnessStudy(cfg, root), backend=backend, workers=workers, scheduler=scheduler,
+              resume=resume, progress=progress, label=cfg.name, unit="run")
     return root

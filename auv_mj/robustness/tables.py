@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_mj.experiment.store import write_text_atomic
+from auv_mj.study.store import write_text_atomic
 from auv_mj.robustness.config import RobustnessConfig, Study
 from auv_mj.robustness.summary import METRICS
 

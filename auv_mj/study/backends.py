@@ -1,8 +1,9 @@
 """Where tasks execute: in-process, in a local process pool, or on a Dask cluster.
 
 Tasks are picklable objects with a ``key``; ``execute(task, progress) -> result`` is a module-level
-function (default: a tuning run, :func:`auv_mj.experiment.tasks.execute`; the robustness study
-passes its chunk runner). Every backend takes the same list of tasks and calls
+function given by the study (a tuning run, :func:`auv_mj.experiment.tasks.execute`; a chunk of a
+robustness study, :func:`auv_mj.robustness.run.execute_chunk_task`). Every backend takes the
+same list of tasks and calls
 ``on_done(task, record)`` in the main process as each run finishes (the runner writes the record to
 disk there, so a cluster needs no shared file system), and ``on_progress(key, nfev)`` as runs
 advance. A run is a pure function of its task, so the backend and the number of workers never
@@ -30,10 +31,9 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from auv_mj.errors import InputError
-from auv_mj.experiment.tasks import RunTask, execute
-
-DoneFn = Callable[[RunTask, dict], None]
+DoneFn = Callable[[Any, Any], None]
 ProgressFn = Callable[[str, int], None]
+ExecuteFn = Callable[[Any, ProgressFn | None], Any]
 BACKENDS = ("local", "dask", "serial")
 _THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
@@ -75,9 +75,6 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 1.0) -> None:
             os._exit(1)
 
 
-ExecuteFn = Callable[[Any, ProgressFn | None], Any]
-
-
 def _execute_local(fn: ExecuteFn, task: Any) -> Any:
     return fn(task, _QueueProgress(_WORKER_QUEUE))
 
@@ -88,17 +85,16 @@ def _execute_dask(fn: ExecuteFn, task: Any, queue_name: str) -> Any:
     return fn(task, _QueueProgress(Queue(queue_name)))
 
 
-def run_serial(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn, *,
-               workers: int = 1, scheduler: str | None = None,
-               execute: ExecuteFn = execute) -> None:
+def run_serial(tasks: Sequence[Any], on_done: DoneFn, on_progress: ProgressFn, *,
+               execute: ExecuteFn, workers: int = 1, scheduler: str | None = None) -> None:
     """Run in this process, one task after the other."""
     for task in tasks:
         on_done(task, execute(task, on_progress))
 
 
-def run_local(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn, *,
-              workers: int, scheduler: str | None = None, max_restarts: int = 3,
-              poll_s: float = 0.2, execute: ExecuteFn = execute) -> None:
+def run_local(tasks: Sequence[Any], on_done: DoneFn, on_progress: ProgressFn, *,
+              execute: ExecuteFn, workers: int, scheduler: str | None = None,
+              max_restarts: int = 3, poll_s: float = 0.2) -> None:
     """Run on a local process pool; rebuild the pool if a worker dies."""
     _single_threaded_children()
     ctx = mp.get_context("spawn")
@@ -162,9 +158,9 @@ def _drain(q: Any, on_progress: ProgressFn) -> None:
         on_progress(key, nfev)
 
 
-def run_dask(tasks: Sequence[RunTask], on_done: DoneFn, on_progress: ProgressFn, *,
-             workers: int, scheduler: str | None, poll_s: float = 0.2,
-             execute: ExecuteFn = execute) -> None:
+def run_dask(tasks: Sequence[Any], on_done: DoneFn, on_progress: ProgressFn, *,
+             execute: ExecuteFn, workers: int, scheduler: str | None,
+             poll_s: float = 0.2) -> None:
     """Run on a Dask cluster (``scheduler`` address) or on a local cluster started here."""
     try:
         from distributed import Client, LocalCluster, Queue
@@ -217,17 +213,23 @@ _RUNNERS: dict[str, Callable[..., None]] = {"serial": run_serial, "local": run_l
 
 
 def run_tasks(tasks: Sequence[Any], on_done: DoneFn, on_progress: ProgressFn, *,
-              backend: str = "local", workers: int | None = None,
-              scheduler: str | None = None, execute: ExecuteFn = execute) -> None:
+              execute: ExecuteFn, backend: str = "local", workers: int | None = None,
+              scheduler: str | None = None) -> None:
     """Dispatch to a backend. ``workers`` None: all cores (local, dask local cluster)."""
-    runner = _RUNNERS.get(backend)
-    if runner is None:
+    n = check_backend(backend, workers, scheduler)
+    if not tasks:
+        return
+    _RUNNERS[backend](tasks, on_done, on_progress, workers=n, scheduler=scheduler,
+                      execute=execute)
+
+
+def check_backend(backend: str, workers: int | None, scheduler: str | None) -> int:
+    """Validate the backend options (before any work or file); return the number of workers."""
+    if backend not in _RUNNERS:
         raise InputError(f"unknown backend {backend!r}; expected one of {list(BACKENDS)}")
     n = workers if workers is not None else (os.cpu_count() or 1)
     if n < 1:
         raise InputError(f"--workers must be >= 1, got {n}")
     if scheduler is not None and backend != "dask":
         raise InputError("--scheduler needs --backend dask")
-    if not tasks:
-        return
-    runner(tasks, on_done, on_progress, workers=n, scheduler=scheduler, execute=execute)
+    return n

@@ -1,17 +1,18 @@
 """Config validation helpers: values with their location (file, key path, line), checked one by one.
 
 Every check raises :class:`~auv_mj.errors.InputError` as ``FILE:LINE: key.path: message``. Used by
-the experiment configs (:mod:`auv_mj.experiment.config`) and the robustness study configs.
+every study's config (:mod:`auv_mj.experiment.config`, :mod:`auv_mj.robustness.config`).
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 from auv_mj.errors import InputError
-from auv_mj.experiment.yamlio import LocatedDict
+from auv_mj.study.yamlio import LocatedDict
 
 
 class At:
@@ -88,3 +89,18 @@ def interval(value: Any, at: At, *, integers: bool = False) -> tuple[float, floa
     return lo, hi
 
 
+
+#: A name that becomes a file or folder name: one safe path component (no separators, no ``..``,
+#: no leading dot or dash, no spaces or control characters).
+SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]*")
+SAFE_NAME_MAX = 100
+
+
+def safe_name(value: Any, at: At, what: str = "name") -> str:
+    """A string that is safe as a single path component (see :data:`SAFE_NAME`)."""
+    text = string(value, at)
+    if not SAFE_NAME.fullmatch(text) or len(text) > SAFE_NAME_MAX or ".." in text:
+        raise at.error(f"{what} {text!r} cannot be a file name: use letters, digits and _ . + - "
+                       f"(starting with a letter or digit, no '..', at most {SAFE_NAME_MAX} "
+                       f"characters)")
+    return text

@@ -1,7 +1,9 @@
-"""The results folder of one experiment: resolved config, one JSON per finished run, reports.
+"""Atomic JSON/text writes, the one JSON sanitiser, config hashes, and the results folder of one
+experiment (resolved config, one JSON per finished run, reports).
 
-Layout of ``DIR/``::
+Layout of an experiment's ``DIR/``::
 
+    study.json             {"kind": "experiment"} (see :mod:`auv_mj.study.folder`)
     config.yaml            the resolved config (defaults filled in) and its hash
     runs/<label>/run_NNN.json   one record per finished tuning run (written atomically)
     baseline.json          the non-optimised MPC on the same scenario and plant
@@ -25,10 +27,16 @@ from pathlib import Path
 from typing import Any
 
 from auv_mj.errors import InputError
-from auv_mj.experiment.yamlio import dump_yaml
+from auv_mj.study.yamlio import dump_yaml
+
+
+def finite_or_none(value: float) -> float | None:
+    """``float(value)``, or None for inf and nan (JSON has no infinity)."""
+    return float(value) if math.isfinite(value) else None
 
 
 def json_default(value: Any) -> Any:
+    """``json.dump`` fallback: numpy arrays and scalars as lists/numbers, inf and nan as None."""
     if hasattr(value, "tolist"):
         return value.tolist()
     if isinstance(value, float) and not math.isfinite(value):
@@ -36,13 +44,14 @@ def json_default(value: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
-def _sanitize(value: Any) -> Any:
+def jsonable(value: Any) -> Any:
+    """Plain data with every non-finite float replaced by None (the one JSON sanitiser)."""
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     if isinstance(value, dict):
-        return {k: _sanitize(v) for k, v in value.items()}
+        return {k: jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_sanitize(v) for v in value]
+        return [jsonable(v) for v in value]
     return value
 
 
@@ -58,7 +67,7 @@ def write_json_atomic(path: Path, data: Any) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "w") as fh:
-            json.dump(_sanitize(data), fh, default=json_default, allow_nan=False)
+            json.dump(jsonable(data), fh, default=json_default, allow_nan=False)
             fh.flush()
             os.fsync(fh.fileno())
         os.chmod(tmp, _umask_mode())  # mkstemp creates 0600; results are meant to be shared
@@ -88,6 +97,12 @@ def config_hash(resolved: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def _run_index(path: Path) -> int | None:
+    """The run index of ``runs/<label>/run_NNN.json`` (None for another name)."""
+    digits = path.stem.removeprefix("run_")
+    return int(digits) if digits.isdigit() else None
+
+
 class ResultStore:
     """Reads and writes one experiment's results folder."""
 
@@ -112,8 +127,21 @@ class ResultStore:
         if has_runs and not resume:
             raise InputError(f"{self.root} already holds finished runs; pass --resume to finish "
                              f"the missing ones, or choose another --out")
+        runs = resolved.get("runs")
+        if has_runs and isinstance(runs, int):
+            beyond = sorted(p for p in self.runs_dir.glob("*/run_*.json")
+                            if _run_index(p) is not None and _run_index(p) >= runs)
+            if beyond:
+                raise InputError(f"{self.root} holds more runs than --runs {runs} (e.g. "
+                                 f"{beyond[-1].relative_to(self.root)}); config and tables would "
+                                 f"disagree: pass --runs {self._runs_on_disk()} or more, or "
+                                 f"choose another --out")
         self.root.mkdir(parents=True, exist_ok=True)
         write_text_atomic(cfg_path, f"# config hash: {chash}\n" + dump_yaml(resolved))
+
+    def _runs_on_disk(self) -> int:
+        return 1 + max((i for p in self.runs_dir.glob("*/run_*.json")
+                        if (i := _run_index(p)) is not None), default=-1)
 
     def read_hash(self) -> str | None:
         cfg_path = self.root / "config.yaml"

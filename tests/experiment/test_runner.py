@@ -16,7 +16,7 @@ import pytest
 from auv_mj.errors import InputError
 from auv_mj.experiment.config import load_config
 from auv_mj.experiment.runner import run_budget, run_experiment
-from auv_mj.experiment.store import ResultStore
+from auv_mj.study.store import ResultStore
 
 ROOT = Path(__file__).resolve().parents[2]
 

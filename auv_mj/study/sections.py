@@ -1,0 +1,112 @@
+"""Config sections every study shares: scenario, plant, MPC options, fitness weights.
+
+Each parser takes the raw value and its location (:class:`~auv_mj.study.schema.At`) and returns a
+typed value, or raises one :class:`~auv_mj.errors.InputError` naming the file, line and key. The
+experiment configs and the robustness study configs both build on these.
+"""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+from typing import Any
+
+from auv_mj.closedloop.options import MPCOptions, PlantOptions, resolve_weights
+from auv_mj.errors import InputError
+from auv_mj.metrics import Weights
+from auv_mj.scenarios import PLANES, Scenario, scenario_from_dict
+from auv_mj.study.schema import At, boolean, integer, mapping, number, string
+
+
+def scenario_section(value: Any, at: At) -> Scenario:
+    """A scenario: a preset name or a mapping (see :func:`auv_mj.scenarios.scenario_from_dict`)."""
+    try:
+        return scenario_from_dict(value, where="scenario")
+    except InputError as exc:
+        raise at.error(str(exc).removeprefix("scenario: ").removeprefix("scenario")) from None
+
+
+_PLANT_KEYS = {"kind", "rpm_limit", "timestep", "current_ned", "input_delay_steps",
+               "feedback_noise", "noise_seed", "max_roll_deg", "max_pitch_deg",
+               "divergence_penalty"}
+
+
+def plant_section(value: Any, at: At) -> PlantOptions:
+    """Plant options (rpm, s, m/s, deg as the keys say) -> :class:`PlantOptions`."""
+    m = mapping(value, at, _PLANT_KEYS, required=("kind",))
+    kw: dict[str, Any] = {"kind": string(m["kind"], at.key(m, "kind"), ("linear", "mujoco"))}
+    for key in ("rpm_limit", "timestep", "max_roll_deg", "max_pitch_deg", "divergence_penalty"):
+        if key in m:
+            kw[key] = number(m[key], at.key(m, key), positive=True)
+    if "input_delay_steps" in m:
+        kw["input_delay_steps"] = integer(m["input_delay_steps"], at.key(m, "input_delay_steps"),
+                                           minimum=0)
+    if "noise_seed" in m:
+        kw["noise_seed"] = integer(m["noise_seed"], at.key(m, "noise_seed"), minimum=0)
+    if "current_ned" in m:
+        c = m["current_ned"]
+        a = at.key(m, "current_ned")
+        if not isinstance(c, list) or len(c) != 3:
+            raise a.error("must be [VN, VE, VD] in m/s")
+        kw["current_ned"] = tuple(number(v, a) for v in c)
+    if "feedback_noise" in m:
+        fn = mapping(m["feedback_noise"], at.key(m, "feedback_noise"), set(PLANES))
+        noise = {}
+        for plane, std in fn.items():
+            a = at.key(m, "feedback_noise").key(fn, plane)
+            n = len(PLANES[plane].states)
+            if not isinstance(std, list) or len(std) != n:
+                raise a.error(f"needs {n} standard deviations ({', '.join(PLANES[plane].states)})")
+            noise[plane] = tuple(number(v, a, minimum=0.0) for v in std)
+        kw["feedback_noise"] = MappingProxyType(noise)
+    return PlantOptions(**kw)
+
+
+_MPC_KEYS = {"fin_limit_deg", "du_max_deg", "state_bounds", "model_method", "model_speed",
+             "osqp", "shortcut", "active_set_warm"}
+
+
+def mpc_section(value: Any, at: At) -> MPCOptions:
+    """MPC options (angles in degrees in the config, radians after) -> :class:`MPCOptions`."""
+    m = mapping(value, at, _MPC_KEYS)
+    kw: dict[str, Any] = {}
+    if "fin_limit_deg" in m:
+        kw["fin_limit_rad"] = math.radians(number(m["fin_limit_deg"], at.key(m, "fin_limit_deg"),
+                                                   positive=True))
+    if "du_max_deg" in m and m["du_max_deg"] is not None:
+        kw["du_max_rad"] = math.radians(number(m["du_max_deg"], at.key(m, "du_max_deg"),
+                                                positive=True))
+    if "model_method" in m:
+        kw["model_method"] = string(m["model_method"], at.key(m, "model_method"),
+                                     ("analytic", "numeric"))
+    if "model_speed" in m and m["model_speed"] is not None:
+        kw["model_speed"] = number(m["model_speed"], at.key(m, "model_speed"), positive=True)
+    for key in ("shortcut", "active_set_warm"):
+        if key in m:
+            kw[key] = boolean(m[key], at.key(m, key))
+    if "osqp" in m:
+        kw["osqp"] = dict(mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {})))
+    if "state_bounds" in m:
+        sb = mapping(m["state_bounds"], at.key(m, "state_bounds"), set(PLANES))
+        bounds = {}
+        for plane, b in sb.items():
+            a = at.key(m, "state_bounds").key(sb, plane)
+            bm = mapping(b, a, {"min", "max"}, required=("min", "max"))
+            n = len(PLANES[plane].states)
+            lo, hi = [], []
+            for key, out in (("min", lo), ("max", hi)):
+                vals = bm[key]
+                if not isinstance(vals, list) or len(vals) != n:
+                    raise a.key(bm, key).error(f"needs {n} values (use .inf for none)")
+                out.extend(float(v) for v in vals)
+            bounds[plane] = (tuple(lo), tuple(hi))
+        kw["state_bounds"] = MappingProxyType(bounds)
+    return MPCOptions(**kw)
+
+
+def weights_section(value: Any, at: At, scenario: Scenario) -> dict[str, Weights]:
+    """Fitness weights per loop of ``scenario`` (a preset name, 4 numbers, or per plane)."""
+    try:
+        return resolve_weights(scenario, value)
+    except InputError as exc:
+        raise at.error(str(exc)) from None
