@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Callable, Sequence
 
@@ -161,11 +160,13 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise InputError(f"--weights: {exc}") from None
     rpm_limit = args.rpm_limit
-    needed = NPS_AUV_II.rpm_for_speed(scenario.speed)
-    if rpm_limit is None and args.plant == "mujoco" and needed > NPS_AUV_II.rpm_limit:
-        rpm_limit = float(math.ceil(needed * 1.15 / 100.0) * 100.0)
-        print(f"auv-mj: note: {scenario.speed} m/s needs {needed:.0f} rpm; propeller limit raised "
-              f"from {NPS_AUV_II.rpm_limit:g} to {rpm_limit:g} rpm", file=sys.stderr)
+    if rpm_limit is None and args.plant == "mujoco":
+        raised = NPS_AUV_II.raised_rpm_limit(scenario.speed)  # the one rpm-limit policy
+        if raised != NPS_AUV_II.rpm_limit:
+            rpm_limit = raised
+            print(f"auv-mj: note: {scenario.speed} m/s needs "
+                  f"{NPS_AUV_II.rpm_for_speed(scenario.speed):.0f} rpm; propeller limit raised "
+                  f"from {NPS_AUV_II.rpm_limit:g} to {rpm_limit:g} rpm", file=sys.stderr)
     if rpm_limit is not None and not rpm_limit > 0:
         raise InputError(f"--rpm-limit must be positive, got {rpm_limit}")
     plant = PlantOptions(kind=args.plant, rpm_limit=rpm_limit)
@@ -180,16 +181,12 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     summary["speed"] = scenario.speed
     summary["rpm_limit"] = plant.vehicle().rpm_limit if args.plant == "mujoco" else None
     if args.json:
-        print(json.dumps(summary, default=_json_default))
+        from auv_mj.study.store import jsonable, json_default
+
+        print(json.dumps(jsonable(summary), default=json_default))
     else:
         _print_summary(summary)
     return 0
-
-
-def _json_default(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    raise TypeError(f"not JSON serialisable: {type(value)}")
 
 
 def _print_summary(summary: dict) -> None:
@@ -211,8 +208,10 @@ def _add_baselines(p: argparse.ArgumentParser) -> None:
 def _run_baselines(args: argparse.Namespace) -> int:
     from auv_mj.report.baselines import comparison, markdown
 
+    from auv_mj.study.store import json_default, jsonable
+
     table = comparison()
-    print(json.dumps(table, default=_json_default) if args.json else markdown(table))
+    print(json.dumps(jsonable(table), default=json_default) if args.json else markdown(table))
     return 0
 
 

@@ -142,8 +142,7 @@ def numeric_model(plane: str, params: VehicleParams, speed: float, step: float =
     """
     idx = _FULL_INDEX[plane]
     n = len(idx)
-    rpm_limit = max(params.rpm_limit, 2.0 * params.rpm_for_speed(speed))
-    p = dataclasses.replace(params, rpm_limit=rpm_limit)
+    p = dataclasses.replace(params, rpm_limit=params.raised_rpm_limit(speed))  # trim reachable
     nu0, eta0, act0 = trim_state(p, speed, depth=20.0)
     full0 = np.concatenate([nu0, eta0])
     n_cases = 2 * (n + 1)

@@ -17,11 +17,10 @@ import numpy as np
 
 from auv_mj.errors import InputError
 from auv_mj.plant.mujoco_plant import DEFAULT_TIMESTEP, STATE_COLUMNS, MujocoPlant, trim_state
-from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
+from auv_mj.vehicle.constants import DESIGN_SPEED, NPS_AUV_II, VehicleParams
 
 INPUT_COLUMNS = ("t", "delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
 OUTPUT_COLUMNS = ("t",) + STATE_COLUMNS
-DESIGN_SPEED = 1.8288  # m/s (6 ft/s), the vehicle's design speed
 
 
 def read_inputs(path: str | Path) -> tuple[np.ndarray, np.ndarray]:

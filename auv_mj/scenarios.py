@@ -32,9 +32,9 @@ from typing import Any
 import numpy as np
 
 from auv_mj.errors import InputError
+from auv_mj.vehicle.constants import DESIGN_SPEED
 
 PAPER_SPEED = 5.0  # m/s
-DESIGN_SPEED = 1.8288  # m/s (6 ft/s)
 
 
 # ---- references ---------------------------------------------------------------------------------

@@ -19,7 +19,7 @@ from auv_mj.bench import format_table, sample_population
 from auv_mj.bench.naive import MUJOCO_5MS, NaiveForces, NaiveMPC, naive_episode
 from auv_mj.closedloop import baseline_controller, run_episode
 from auv_mj.closedloop.episode import DEFAULT_MPC, build_mpc, mpc_model
-from auv_mj.plant.mujoco_plant import _HOOKS, MujocoPlant, trim_state
+from auv_mj.plant.mujoco_plant import FORCE_HOOKS, MujocoPlant, trim_state
 from auv_mj.scenarios import preset
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -112,7 +112,7 @@ def test_naive_force_callback_equals_the_kernel():
     for _ in range(5):
         plant.reset(nu + rng.normal(0, 0.1, 6), eta + rng.normal(0, 0.2, 6),
                     acts + np.r_[rng.normal(0, 0.1, 4), 0.0])
-        _HOOKS[id(plant.data)]()
+        FORCE_HOOKS[id(plant.data)]()
         kernel = plant.data.qfrc_applied.copy()
         forces(plant.model, plant.data)
         np.testing.assert_allclose(plant.data.qfrc_applied, kernel, rtol=1e-12,

@@ -55,7 +55,7 @@ from auv_mj.bench.common import MPC_OPTIONS as MPC_OPTIONS
 from auv_mj.bench.common import MUJOCO as MUJOCO
 from auv_mj.bench.common import POPULATION as POPULATION
 from auv_mj.bench.common import SCENARIOS as SCENARIOS
-from auv_mj.bench.common import BenchConfig, _scenario, sample_population
+from auv_mj.bench.common import BenchConfig, bench_scenario, sample_population
 from auv_mj.bench.measure import MPC_PATHS as MPC_PATHS
 from auv_mj.bench.measure import episode_breakdown as episode_breakdown
 from auv_mj.bench.measure import episode_seconds as episode_seconds
@@ -81,7 +81,7 @@ def profile(target: str, scenario_name: str = "heading", top: int = 25,
             repeats: int = 3) -> str:
     """cProfile of one measurement (after a warm-up run), the ``top`` functions by own time."""
     cfg = BenchConfig.full()
-    sc = _scenario(scenario_name, cfg)
+    sc = bench_scenario(scenario_name, cfg)
     pop = sample_population(sc, POPULATION, 0)
     base = [baseline_controller(sc)]
     fns: dict[str, Callable[[], Any]] = {

@@ -16,12 +16,13 @@ import numpy as np
 from auv_mj.closedloop import Controller, LoopGains, MPCOptions, PlantOptions
 from auv_mj.experiment.config import DEFAULT_BOUNDS
 from auv_mj.scenarios import Scenario, preset
+from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
 
 SCENARIOS = ("heading", "depth")
 HORIZONS = (2, 10, 30)
 POPULATION = 20
-MUJOCO = PlantOptions(kind="mujoco", rpm_limit=4500.0)
-LINEAR = PlantOptions(kind="linear", rpm_limit=4500.0)
+MUJOCO = PlantOptions(kind="mujoco", rpm_limit=RPM_LIMIT_5MPS)
+LINEAR = PlantOptions(kind="linear", rpm_limit=RPM_LIMIT_5MPS)
 MPC_OPTIONS = MPCOptions()
 
 #: Which repetition statistic is the headline time (see :mod:`auv_mj.bench`).
@@ -56,7 +57,7 @@ class BenchConfig:
 
 
 # ---- helpers ------------------------------------------------------------------------------------
-def _timed(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> list[float]:
+def time_calls(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> list[float]:
     """Wall times (s) of ``repeats`` calls of ``fn`` after ``warmup`` untimed ones (GC paused)."""
     for _ in range(warmup):
         fn()
@@ -73,13 +74,13 @@ def _timed(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> list[float]:
     return out
 
 
-def _stats(times: Sequence[float], scale: float = 1.0) -> dict[str, float]:
+def time_stats(times: Sequence[float], scale: float = 1.0) -> dict[str, float]:
     arr = np.asarray(times, dtype=float) * scale
     return {"median": float(np.median(arr)), "min": float(arr.min()), "max": float(arr.max()),
             "n": int(arr.size)}
 
 
-def _scenario(name: str, cfg: BenchConfig) -> Scenario:
+def bench_scenario(name: str, cfg: BenchConfig) -> Scenario:
     return dataclasses.replace(preset(name), duration=float(cfg.durations[name]))
 
 
@@ -100,6 +101,6 @@ def sample_population(scenario: Scenario, n: int = POPULATION, seed: int = 0) ->
     return out
 
 
-def _progress(quiet: bool, text: str) -> None:
+def say(quiet: bool, text: str) -> None:
     if not quiet:
         print(f"bench: {text}", file=sys.stderr, flush=True)

@@ -13,7 +13,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from auv_mj.bench.common import MPC_OPTIONS, MUJOCO, _timed
+from auv_mj.bench.common import MPC_OPTIONS, MUJOCO, time_calls
 from auv_mj.bench.naive import naive_episode
 from auv_mj.closedloop import (
     Controller,
@@ -178,13 +178,13 @@ def episode_seconds(scenario: Scenario, controllers: Sequence[Controller], plant
                          mpc_solves=sum(r.mpc_solves for r in results),
                          mpc_fallbacks=sum(r.mpc_fallbacks for r in results))
 
-    times = _timed(run, repeats)
+    times = time_calls(run, repeats)
     return [t / len(controllers) for t in times], facts
 
 
 def naive_seconds(scenario: Scenario, repeats: int) -> list[float]:
-    return _timed(lambda: naive_episode(scenario, baseline_controller(scenario), plant=MUJOCO),
-                  repeats)
+    return time_calls(lambda: naive_episode(scenario, baseline_controller(scenario), plant=MUJOCO),
+                      repeats)
 
 
 #: The MPC's solve paths and the counter each increments (those the installed MPC has).
@@ -249,7 +249,7 @@ def mpc_solve_samples(scenario: Scenario, horizon: int, replays: int) -> dict[st
             "diverged": ep.diverged}
 
 
-def _solve_stats(times: Sequence[float], paths: Sequence[str]) -> dict[str, Any]:
+def solve_stats(times: Sequence[float], paths: Sequence[str]) -> dict[str, Any]:
     """Median and p95 (us) of all solves, and the share and median of each path."""
     t_us = np.asarray(times, dtype=float) * 1e6
     by_path = {}

@@ -53,10 +53,11 @@ from auv_mj.scenarios import Scenario
 from auv_mj.vehicle.constants import COEFFICIENTS, VehicleParams
 from auv_mj.vehicle.frames import FLIP, FLIP6
 from auv_mj.vehicle.hydrodynamics import Const, constant_row, strip_stations
+from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
 
 __all__ = ["NaiveForces", "NaiveMPC", "NaiveTrace", "naive_episode"]
 
-MUJOCO_5MS = PlantOptions(kind="mujoco", rpm_limit=4500.0)
+MUJOCO_5MS = PlantOptions(kind="mujoco", rpm_limit=RPM_LIMIT_5MPS)
 
 
 # ---- forces: plain scalar Python in MuJoCo's control callback ------------------------------------
@@ -385,7 +386,7 @@ def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
     # The plant's own control-callback dispatcher calls the naive forces at every integrator stage
     # (the numba hook is detached), so the naive episode steps exactly as MujocoPlant.step does.
     hook = _CallbackHook(forces, vehicle.model, vehicle.data)
-    _mp._HOOKS[id(vehicle.data)] = hook
+    _mp.FORCE_HOOKS[id(vehicle.data)] = hook
     try:
         for k in range(k_total):
             pose[k, :5] = s.eta[0, :5]

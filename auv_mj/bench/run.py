@@ -18,13 +18,13 @@ from auv_mj.bench.common import (
     MUJOCO,
     SCENARIOS,
     BenchConfig,
-    _progress,
-    _scenario,
-    _stats,
+    say,
+    bench_scenario,
+    time_stats,
     sample_population,
 )
 from auv_mj.bench.measure import (
-    _solve_stats,
+    solve_stats,
     episode_breakdown,
     episode_seconds,
     floor_seconds,
@@ -116,24 +116,24 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         },
     }
     for name in SCENARIOS:
-        sc = _scenario(name, cfg)
+        sc = bench_scenario(name, cfg)
         pop = sample_population(sc, cfg.population, cfg.seed)
         base = [baseline_controller(sc)]
-        _progress(quiet, f"{name}: floor")
+        say(quiet, f"{name}: floor")
         floor = floor_seconds(sc, cfg.floor_repeats)
-        _progress(quiet, f"{name}: MuJoCo episodes")
+        say(quiet, f"{name}: MuJoCo episodes")
         mj1, mj1_facts = episode_seconds(sc, base, MUJOCO, cfg.repeats)
         mjn, mjn_facts = episode_seconds(sc, pop, MUJOCO, cfg.repeats)
         mjsame, _ = episode_seconds(sc, base * cfg.population, MUJOCO, cfg.repeats)
-        _progress(quiet, f"{name}: linear episodes")
+        say(quiet, f"{name}: linear episodes")
         li1, _ = episode_seconds(sc, base, LINEAR, cfg.repeats)
         lin, lin_facts = episode_seconds(sc, pop, LINEAR, cfg.repeats)
-        _progress(quiet, f"{name}: naive reference")
+        say(quiet, f"{name}: naive reference")
         naive = naive_seconds(sc, cfg.naive_repeats)
         raw = {"floor_ms": floor, "mujoco_episode_ms": mj1, "mujoco_episode_batched_ms": mjn,
                "mujoco_episode_batched_same_ms": mjsame, "linear_episode_ms": li1,
                "linear_episode_batched_ms": lin, "naive_episode_ms": naive}
-        stats = {k: _stats(v, 1e3) for k, v in raw.items()}
+        stats = {k: time_stats(v, 1e3) for k, v in raw.items()}
         res: dict[str, Any] = {k: s[HEADLINE] for k, s in stats.items()}
         res["duration_s"] = sc.duration
         res["samples"] = sc.n_steps
@@ -144,9 +144,9 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         res["population"] = {"mujoco": mjn_facts, "linear": lin_facts,
                              "baseline_mujoco": mj1_facts,
                              "horizons": [c.gains[sc.planes[0]].horizon for c in pop]}
-        _progress(quiet, f"{name}: batch floor and time breakdowns")
+        say(quiet, f"{name}: batch floor and time breakdowns")
         batch_floor = floor_seconds(sc, max(1, cfg.floor_repeats // 6), n_vehicles=cfg.population)
-        stats["floor_batch_per_vehicle_ms"] = _stats(batch_floor, 1e3 / cfg.population)
+        stats["floor_batch_per_vehicle_ms"] = time_stats(batch_floor, 1e3 / cfg.population)
         res["floor_batch_per_vehicle_ms"] = stats["floor_batch_per_vehicle_ms"][HEADLINE]
         res["breakdown_ms"] = {
             "mujoco_episode": episode_breakdown(sc, base, MUJOCO),
@@ -156,35 +156,35 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         res["detail"] = stats
         out[name] = res
 
-    _progress(quiet, "MPC solves")
+    say(quiet, "MPC solves")
     solves: dict[str, Any] = {}
     for h in HORIZONS:
         times, paths, per_sc, mismatch = [], [], {}, 0.0
         for name in SCENARIOS:
-            s = mpc_solve_samples(_scenario(name, cfg), h, cfg.solve_replays)
+            s = mpc_solve_samples(bench_scenario(name, cfg), h, cfg.solve_replays)
             times += s["times"]
             paths += s["paths"]
             mismatch = max(mismatch, s["replay_max_abs_diff"])
-            per_sc[name] = _solve_stats(s["times"], s["paths"])
-        solves[str(h)] = {**_solve_stats(times, paths), "replay_max_abs_diff": mismatch,
+            per_sc[name] = solve_stats(s["times"], s["paths"])
+        solves[str(h)] = {**solve_stats(times, paths), "replay_max_abs_diff": mismatch,
                           "by_scenario": per_sc}
     out["mpc_solve_us"] = solves
 
-    _progress(quiet, f"population of {cfg.population} on 1 and {cfg.workers} workers")
-    sc = _scenario("heading", cfg)
+    say(quiet, f"population of {cfg.population} on 1 and {cfg.workers} workers")
+    sc = bench_scenario("heading", cfg)
     pool = population_seconds(sc, sample_population(sc, cfg.population, cfg.seed), cfg.workers,
                               cfg.pool_repeats)
     key_n = f"workers_{cfg.workers}"
-    med = {k: _stats(pool[k])[HEADLINE] for k in ("workers_1", key_n, "workers_1_split")}
+    med = {k: time_stats(pool[k])[HEADLINE] for k in ("workers_1", key_n, "workers_1_split")}
     out[f"population_{cfg.population}"] = {
         "scenario": "heading", "workers_1_s": med["workers_1"], f"{key_n}_s": med[key_n],
         "workers_1_split_s": med["workers_1_split"],
         "speedup": med["workers_1"] / med[key_n],
         "parallel_speedup_same_batches": med["workers_1_split"] / med[key_n],
-        "worker_seconds_1": _stats(pool["inner_1"])[HEADLINE],
-        f"worker_seconds_{cfg.workers}": _stats(pool[f"inner_{cfg.workers}"])[HEADLINE],
+        "worker_seconds_1": time_stats(pool["inner_1"])[HEADLINE],
+        f"worker_seconds_{cfg.workers}": time_stats(pool[f"inner_{cfg.workers}"])[HEADLINE],
         "pool_startup_s": pool["pool_startup_s"], "distinct_workers": pool["distinct_workers"],
-        "detail": {k: _stats(pool[k]) for k in ("workers_1", key_n, "workers_1_split")},
+        "detail": {k: time_stats(pool[k]) for k in ("workers_1", key_n, "workers_1_split")},
     }
     out["goals"] = _goals(out, cfg)
     out["machine"]["loadavg_end"] = _loadavg()

@@ -7,7 +7,6 @@ Pairs whose samples share the scenario and plant options run as one MuJoCo batch
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -36,11 +35,10 @@ def _prepared(scenario: Scenario, sample: PlantSample, mpc: MPCOptions
         opts = dataclasses.replace(mpc, model_speed=scenario.speed if mpc.model_speed is None
                                    else mpc.model_speed)
         if plant.kind == "mujoco":
-            needed = plant.params.rpm_for_speed(sc.speed)
-            limit = plant.rpm_limit if plant.rpm_limit is not None else plant.params.rpm_limit
-            if needed > limit:
-                plant = dataclasses.replace(plant, rpm_limit=float(math.ceil(needed * 1.05 / 100.0)
-                                                                   * 100.0))
+            vehicle = plant.vehicle()
+            raised = vehicle.raised_rpm_limit(sc.speed)  # the one rpm-limit policy
+            if raised != vehicle.rpm_limit:
+                plant = dataclasses.replace(plant, rpm_limit=raised)
     return sc, plant, opts
 
 

@@ -26,7 +26,7 @@ DEFAULT_NOISE_STD: Mapping[str, tuple[float, ...]] = MappingProxyType({
 })
 
 COEFFICIENT_GROUPS = ("all", "added_mass", "damping", "control")
-_AXES = ("x", "y", "z")
+AXES = ("x", "y", "z")
 
 
 # ---- family specs ---------------------------------------------------------------------------------
@@ -51,7 +51,7 @@ class FamilySpec:
                 m.pop("name", None)
         else:
             out["spread"] = self.spread
-        out.update({k: _plain(v) for k, v in self.options.items()})
+        out.update({k: plain_data(v) for k, v in self.options.items()})
         return out
 
 
@@ -69,7 +69,7 @@ FAMILIES: Mapping[str, _Family] = MappingProxyType({
                             {"group": "all", "mode": "per_coefficient", "crossflow": True}, 1.0),
     "weight_buoyancy": _Family("buoyancy and/or weight x (1 + spread U(-1, 1))",
                                {"vary": "buoyancy"}, 1.0),
-    "cg_offset": _Family("CG moved by spread U(-1, 1) m per axis", {"axes": list(_AXES)}, None),
+    "cg_offset": _Family("CG moved by spread U(-1, 1) m per axis", {"axes": list(AXES)}, None),
     "current": _Family("constant current of speed spread U(0, 1) m/s, random direction", {}, None),
     "sensor_noise": _Family("feedback noise of spread x the standard deviations", {"std": None},
                             None, mujoco_only=False),
@@ -82,29 +82,29 @@ FAMILIES: Mapping[str, _Family] = MappingProxyType({
 })
 
 
-def _plain(value: Any) -> Any:
+def plain_data(value: Any) -> Any:
     if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
+        return {str(k): plain_data(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
+        return [plain_data(v) for v in value]
     if isinstance(value, np.generic):
         return value.item()
     return value
 
 
-def _num(value: Any, where: str) -> float:
+def number_value(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise InputError(f"{where}: must be a finite number, got {value!r}")
     return float(value)
 
 
-def _int(value: Any, where: str, minimum: int) -> int:
+def int_value(value: Any, where: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise InputError(f"{where}: must be an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
-def _choice(value: Any, where: str, choices: Sequence[str]) -> str:
+def choice_value(value: Any, where: str, choices: Sequence[str]) -> str:
     if not isinstance(value, str) or value not in choices:
         raise InputError(f"{where}: unknown value {value!r}; expected one of {list(choices)}")
     return value
@@ -142,7 +142,7 @@ def parse_family(data: Any, where: str = "family", *, member: bool = False) -> F
     else:
         if "samples" not in data:
             raise InputError(f"{where}: missing key 'samples' (the number of perturbed plants)")
-        samples = _int(data["samples"], f"{where}.samples", 1)
+        samples = int_value(data["samples"], f"{where}.samples", 1)
     options = _family_options(family, data, where)
     members: tuple[FamilySpec, ...] = ()
     spread = 0.0
@@ -159,7 +159,7 @@ def parse_family(data: Any, where: str = "family", *, member: bool = False) -> F
     else:
         if "spread" not in data:
             raise InputError(f"{where}: missing key 'spread'")
-        spread = _num(data["spread"], f"{where}.spread")
+        spread = number_value(data["spread"], f"{where}.spread")
         if spread < 0:
             raise InputError(f"{where}.spread: must be >= 0, got {spread:g}")
         if info.spread_max is not None and not spread < info.spread_max:
@@ -180,19 +180,19 @@ def _family_options(family: str, data: Mapping[str, Any], where: str) -> dict[st
     info = FAMILIES[family]
     opts = {k: data.get(k, v) for k, v in info.options.items()}
     if family == "coefficients":
-        _choice(opts["group"], f"{where}.group", COEFFICIENT_GROUPS)
-        _choice(opts["mode"], f"{where}.mode", ("per_coefficient", "per_group"))
+        choice_value(opts["group"], f"{where}.group", COEFFICIENT_GROUPS)
+        choice_value(opts["mode"], f"{where}.mode", ("per_coefficient", "per_group"))
         if not isinstance(opts["crossflow"], bool):
             raise InputError(f"{where}.crossflow: must be true or false")
     elif family == "weight_buoyancy":
-        _choice(opts["vary"], f"{where}.vary", ("buoyancy", "weight", "both"))
+        choice_value(opts["vary"], f"{where}.vary", ("buoyancy", "weight", "both"))
     elif family == "cg_offset":
         axes = opts["axes"]
         if (not isinstance(axes, (list, tuple)) or not axes
-                or any(a not in _AXES for a in axes) or len(set(axes)) != len(axes)):
+                or any(a not in AXES for a in axes) or len(set(axes)) != len(axes)):
             raise InputError(f"{where}.axes: must be a non-empty list of distinct axes from "
-                             f"{list(_AXES)}, got {axes!r}")
-        opts["axes"] = [a for a in _AXES if a in axes]
+                             f"{list(AXES)}, got {axes!r}")
+        opts["axes"] = [a for a in AXES if a in axes]
     elif family == "sensor_noise":
         std = opts["std"]
         if std is None:
@@ -209,7 +209,7 @@ def _family_options(family: str, data: Mapping[str, Any], where: str) -> dict[st
                 if not isinstance(values, (list, tuple)) or len(values) != n:
                     raise InputError(f"{where}.std.{plane}: needs {n} standard deviations "
                                      f"({', '.join(PLANES[plane].states)})")
-                vals = [_num(v, f"{where}.std.{plane}") for v in values]
+                vals = [number_value(v, f"{where}.std.{plane}") for v in values]
                 if any(v < 0 for v in vals):
                     raise InputError(f"{where}.std.{plane}: standard deviations must be >= 0")
                 out[plane] = vals

@@ -11,7 +11,7 @@ import numpy as np
 
 from auv_mj.closedloop import PlantOptions
 from auv_mj.errors import InputError
-from auv_mj.perturbations.families import _choice, _int, _num, parse_families
+from auv_mj.perturbations.families import choice_value, int_value, number_value, parse_families
 from auv_mj.perturbations.sampling import PlantSample, nominal_sample, sample_plants
 
 ROBUST_STATISTICS = ("mean", "median", "worst", "percentile")
@@ -53,18 +53,18 @@ def parse_robust_fitness(value: Any) -> Mapping[str, Any]:
     if unknown:
         raise InputError(f"unknown key(s) {unknown}; expected {sorted(_ROBUST_KEYS)}")
     statistic = value.get("statistic", "mean")
-    _choice(statistic, "statistic", ROBUST_STATISTICS)
+    choice_value(statistic, "statistic", ROBUST_STATISTICS)
     pct = value.get("percentile")
     if statistic == "percentile":
         if pct is None:
             raise InputError("percentile: give the percentile (0-100) of 'statistic: percentile'")
-        pct = _num(pct, "percentile")
+        pct = number_value(pct, "percentile")
         if not 0.0 <= pct <= 100.0:
             raise InputError(f"percentile: must lie in [0, 100], got {pct:g}")
     elif pct is not None:
         raise InputError(f"percentile: only with 'statistic: percentile' (statistic is "
                          f"{statistic!r})")
-    seed = _int(value.get("seed", 0), "seed", 0)
+    seed = int_value(value.get("seed", 0), "seed", 0)
     include = value.get("include_nominal", True)
     if not isinstance(include, bool):
         raise InputError(f"include_nominal: must be true or false, got {include!r}")

@@ -16,7 +16,7 @@ import numpy as np
 
 from auv_mj.closedloop import PlantOptions
 from auv_mj.errors import InputError
-from auv_mj.perturbations.families import _AXES, FAMILIES, FamilySpec, _plain
+from auv_mj.perturbations.families import AXES, FAMILIES, FamilySpec, plain_data
 from auv_mj.scenarios import Scenario
 from auv_mj.vehicle.constants import COEFFICIENTS, VehicleParams, coefficient_groups
 
@@ -115,10 +115,10 @@ def _apply(draft: _Draft, spec: FamilySpec, rng: np.random.Generator, prefix: st
     elif fam == "cg_offset":
         off = np.zeros(3)
         for ax in o["axes"]:
-            off[_AXES.index(ax)] = s * rng.uniform(-1.0, 1.0)
+            off[AXES.index(ax)] = s * rng.uniform(-1.0, 1.0)
         r_g = tuple(float(a + b) for a, b in zip(draft.vehicle.r_g, off, strict=True))
         draft.vehicle = dataclasses.replace(draft.vehicle, r_g=r_g)
-        v.update({f"{prefix}cg_d{ax}_m": float(off[i]) for i, ax in enumerate(_AXES)})
+        v.update({f"{prefix}cg_d{ax}_m": float(off[i]) for i, ax in enumerate(AXES)})
     elif fam == "current":
         speed = s * rng.uniform(0.0, 1.0)
         direction = rng.uniform(0.0, 2.0 * math.pi)
@@ -201,4 +201,4 @@ def describe_sample(sample: PlantSample) -> str:
 def plant_set_summary(plant_set: Sequence[PlantSample]) -> list[dict[str, Any]]:
     """Plain data of a plant set (condition, index, values), for JSON."""
     return [{"condition": s.condition, "index": s.index, "speed_factor": s.speed_factor,
-             "values": _plain(dict(s.values))} for s in plant_set]
+             "values": plain_data(dict(s.values))} for s in plant_set]

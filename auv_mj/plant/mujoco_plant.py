@@ -62,11 +62,11 @@ class _ForceHook:
         apply_vehicle_forces(*self.args)
 
 
-_HOOKS: weakref.WeakValueDictionary[int, _ForceHook] = weakref.WeakValueDictionary()
+FORCE_HOOKS: weakref.WeakValueDictionary[int, _ForceHook] = weakref.WeakValueDictionary()
 
 
 def _dispatch(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    hook = _HOOKS.get(id(data))
+    hook = FORCE_HOOKS.get(id(data))
     if hook is not None:
         hook()
 
@@ -139,7 +139,7 @@ class MujocoPlant:
             coef, const, stations, m_rb, m_a, m_inv, buoyancy, r_b, self._current,
             self._active, self.hydro_force,
         ))
-        _HOOKS[id(self.data)] = self._hook
+        FORCE_HOOKS[id(self.data)] = self._hook
         self._qpos_idx = self.layout.qpos[:, None] + np.arange(7)
         self._dof_idx = self.layout.dof[:, None] + np.arange(6)
         self._act_idx = self.layout.act[:, None] + np.arange(5)
@@ -300,7 +300,7 @@ class MujocoPlant:
 
     def close(self) -> None:
         """Detach the force hook (the plant stops applying hydrodynamics)."""
-        _HOOKS.pop(id(self.data), None)
+        FORCE_HOOKS.pop(id(self.data), None)
 
 
 def trim_state(params: VehicleParams, speed: float, depth: float = 0.0, heading: float = 0.0

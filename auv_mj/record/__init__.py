@@ -72,13 +72,13 @@ def record(path: str | os.PathLike, *, episodes: Sequence[Any] = (),
            speed: float | Sequence[float] | None = None, scenarios: Any = None) -> Path:
     """Write ``episodes`` (``EpisodeResult`` s) and tuning ``runs`` into one ``.rrd`` at ``path``
     with the blueprint that opens on them; returns the path."""
-    from auv_mj.record.convergence import _validate
-    from auv_mj.record.episode import _as_list
+    from auv_mj.record.convergence import validate_runs
+    from auv_mj.record.episode import as_episode_list
 
-    eps = _as_list(episodes)
+    eps = as_episode_list(episodes)
     episode_names(eps, names)  # validate before creating the file
     if runs:
-        _validate(runs)
+        validate_runs(runs)
     rec, out = _open(path, application_id, recording_id)
     try:
         layouts = log_episodes(rec, eps, names=names, speed=speed, scenarios=scenarios) if eps else []

@@ -21,19 +21,19 @@ def safe_name(text: str) -> str:
     return out or "unnamed"
 
 
-def _indexes(t: np.ndarray, steps: np.ndarray) -> list[rr.TimeColumn]:
+def time_indexes(t: np.ndarray, steps: np.ndarray) -> list[rr.TimeColumn]:
     return [rr.TimeColumn("t", duration=np.asarray(t, dtype=float)),
             rr.TimeColumn("step", sequence=np.asarray(steps, dtype=np.int64))]
 
 
-def _shade(color: Sequence[int], f: float) -> tuple[int, int, int]:
+def shade(color: Sequence[int], f: float) -> tuple[int, int, int]:
     """Mix ``color`` with white (f > 0) or black (f < 0)."""
     c = np.asarray(color, dtype=float)
     c = c + (255.0 - c) * f if f >= 0 else c * (1.0 + f)
     return tuple(round(float(v)) for v in np.clip(c, 0, 255))  # type: ignore[return-value]
 
 
-def _fmt(value: float) -> str:
+def label_number(value: float) -> str:
     if value is None or not math.isfinite(value):
         return "inf" if value is not None and value > 0 else str(value)
     return f"{value:.6g}"

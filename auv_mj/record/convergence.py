@@ -30,7 +30,7 @@ import numpy as np
 import rerun as rr
 
 from auv_mj.errors import InputError
-from auv_mj.record.common import PALETTE, _fmt, _shade, safe_name
+from auv_mj.record.common import PALETTE, label_number, shade, safe_name
 
 ROOT = "convergence"
 
@@ -68,7 +68,7 @@ def _number(value: Any) -> float:
         raise InputError(f"expected a number or None, got {value!r}") from None
 
 
-def _validate(runs: Sequence[Mapping[str, Any]]) -> list[tuple[str, int, list[Mapping[str, Any]]]]:
+def validate_runs(runs: Sequence[Mapping[str, Any]]) -> list[tuple[str, int, list[Mapping[str, Any]]]]:
     if isinstance(runs, Mapping):
         runs = [runs]
     out = []
@@ -97,7 +97,7 @@ def _validate(runs: Sequence[Mapping[str, Any]]) -> list[tuple[str, int, list[Ma
 def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], *,
                     root: str = ROOT) -> ConvergenceLayout:
     """Log ``runs`` into ``rec`` (layout in the module docstring)."""
-    runs_v = _validate(runs)
+    runs_v = validate_runs(runs)
     algorithms = tuple(dict.fromkeys(a for a, _, _ in runs_v))
     colors = {a: PALETTE[i % len(PALETTE)] for i, a in enumerate(algorithms)}
     layouts = []
@@ -108,7 +108,7 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
         path = f"{root}/{alg}/run{run}"
         n_runs_alg = sum(1 for a, _, _ in runs_v if a == alg)
         k_in_alg = sum(1 for a, _, _ in runs_v[:j] if a == alg)
-        color = _shade(colors[alg], 0.45 * k_in_alg / max(n_runs_alg, 1))
+        color = shade(colors[alg], 0.45 * k_in_alg / max(n_runs_alg, 1))
         nit = np.array([int(h["nit"]) for h in history], dtype=np.int64)
         best = np.array([_number(h["best_so_far"]) for h in history])
         has_nfev = bool(history) and all(h.get("nfev_so_far") is not None for h in history)
@@ -145,14 +145,14 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
             rec.send_columns(f"{path}/population", indexes=idx(has_pop),
                              columns=rr.Scalars.columns(scalars=values).partition(lengths))
             rec.log(f"{path}/population", rr.SeriesPoints(
-                names=f"{alg} run {run}: population", colors=[_shade(color, 0.4)],
+                names=f"{alg} run {run}: population", colors=[shade(color, 0.4)],
                 marker_sizes=1.5), static=True)
         layouts.append(RunLayout(alg, run, path, bool(has_pop.any()), bool(positive.any()), color))
         curves[alg].append((nit, best))
         final = best[-1] if len(best) else math.inf
         summary.append(f"| {alg} | {run} | {int(nit[-1]) if len(nit) else 0} | "
                        f"{int(nfev[-1]) if nfev is not None and len(nfev) else '-'} | "
-                       f"{_fmt(final)} |")
+                       f"{label_number(final)} |")
 
     means = []
     for alg in algorithms:

@@ -44,14 +44,14 @@ import rerun as rr
 
 from auv_mj.closedloop.episode import EpisodeResult
 from auv_mj.errors import InputError
-from auv_mj.record.common import PALETTE, REFERENCE_COLOR, _fmt, _indexes, _shade, safe_name
+from auv_mj.record.common import PALETTE, REFERENCE_COLOR, label_number, time_indexes, shade, safe_name
 from auv_mj.record.geometry import PROPELLER_COLUMN, VehicleGeometry, vehicle_geometry
 from auv_mj.record.scene import (
     PROPELLER_DISPLAY_SLOWDOWN,
     TRAIL_MAX_POINTS,
     TRAIL_MAX_ROWS,
-    _log_paths,
-    _log_vehicle,
+    log_paths,
+    log_vehicle,
     display_pose,
     pose_quaternions,
 )
@@ -123,7 +123,7 @@ def episode_names(episodes: Sequence[EpisodeResult], names: Sequence[str] | None
 # ---- helpers -------------------------------------------------------------------------------------
 def _series(rec: rr.RecordingStream, path: str, t: np.ndarray, steps: np.ndarray,
             values: np.ndarray, *, name: str, color: Sequence[int], width: float = 2.0) -> None:
-    rec.send_columns(path, indexes=_indexes(t, steps),
+    rec.send_columns(path, indexes=time_indexes(t, steps),
                      columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
     rec.log(path, rr.SeriesLines(names=name, colors=[color], widths=width), static=True)
 
@@ -144,8 +144,8 @@ def _metrics_markdown(name: str, ep: EpisodeResult, reconstructed: bool) -> str:
     for p, lp in ep.loops.items():
         m = lp.metrics.as_dict()
         lines.append(f"| {p} ({PLANES[p].output}, {lp.unit}) | "
-                     + " | ".join(_fmt(m[k]) for k in METRIC_KEYS) + f" | {_fmt(lp.fitness)} |")
-    lines += ["", f"Episode fitness: **{_fmt(ep.fitness)}**", "",
+                     + " | ".join(label_number(m[k]) for k in METRIC_KEYS) + f" | {label_number(lp.fitness)} |")
+    lines += ["", f"Episode fitness: **{label_number(ep.fitness)}**", "",
               f"MPC solves: {ep.mpc_solves}, fallbacks: {ep.mpc_fallbacks}.", ""]
     gains = ep.controller.to_dict() if hasattr(ep.controller, "to_dict") else {}
     if gains:
@@ -187,8 +187,8 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
                 if p in ep.loops:
                     fins[:, col] = ep.loops[p].applied
             rpm = None
-        _log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
-        _log_paths(rec, f"{root}/scene", ep, t, steps, pose, color)
+        log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
+        log_paths(rec, f"{root}/scene", ep, t, steps, pose, color)
 
         for p, lp in ep.loops.items():
             spec = PLANES[p]
@@ -202,10 +202,10 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
             _series(rec, f"{root}/{p}/error", t, steps, ref - out,
                     name=f"{name}: {spec.output} error ({unit})", color=color)
             _series(rec, f"{root}/{p}/command", t, steps, np.degrees(lp.command),
-                    name=f"{name}: {spec.input} command (deg)", color=_shade(color, 0.5),
+                    name=f"{name}: {spec.input} command (deg)", color=shade(color, 0.5),
                     width=1.5)
             _series(rec, f"{root}/{p}/applied", t, steps, np.degrees(lp.applied),
-                    name=f"{name}: {spec.input} applied (deg)", color=_shade(color, -0.35),
+                    name=f"{name}: {spec.input} applied (deg)", color=shade(color, -0.35),
                     width=1.5)
         if acts is not None:
             for j, a in enumerate(ACTUATOR_NAMES):
@@ -220,9 +220,9 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
             m = lp.metrics.as_dict()
             for key in (*METRIC_KEYS, "fitness"):
                 value = lp.fitness if key == "fitness" else m[key]
-                rec.send_columns(f"{root}/metrics/{p}/{key}", indexes=_indexes(last_t, last_k),
+                rec.send_columns(f"{root}/metrics/{p}/{key}", indexes=time_indexes(last_t, last_k),
                                  columns=rr.Scalars.columns(scalars=[float(value)]))
-        rec.send_columns(f"{root}/metrics/fitness", indexes=_indexes(last_t, last_k),
+        rec.send_columns(f"{root}/metrics/fitness", indexes=time_indexes(last_t, last_k),
                          columns=rr.Scalars.columns(scalars=[float(ep.fitness)]))
     rec.log(f"{root}/metrics", rr.TextDocument(_metrics_markdown(name, ep, reconstructed),
                                                media_type=rr.MediaType.MARKDOWN), static=True)
@@ -236,16 +236,16 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
     if ep.diverged:
         at = ep.diverged_at if ep.diverged_at is not None else end_t
         texts.append(f"{name}: DIVERGED at t = {at:.2f} s: {ep.reason}; penalty fitness "
-                     f"{_fmt(ep.fitness)}")
+                     f"{label_number(ep.fitness)}")
         levels.append("ERROR")
         ev_t.append(float(at))
         ev_k.append(k)
     else:
-        texts.append(f"{name}: finished, fitness {_fmt(ep.fitness)}")
+        texts.append(f"{name}: finished, fitness {label_number(ep.fitness)}")
         levels.append("INFO")
         ev_t.append(end_t)
         ev_k.append(max(k - 1, 0))
-    rec.send_columns(f"{root}/events", indexes=_indexes(np.array(ev_t), np.array(ev_k)),
+    rec.send_columns(f"{root}/events", indexes=time_indexes(np.array(ev_t), np.array(ev_k)),
                      columns=rr.TextLog.columns(text=texts, level=levels))
     start = (0.0, 0.0, 0.0)
     if k and np.all(np.isfinite(pose[0, :3])):
@@ -261,7 +261,7 @@ def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
     """Log ``episodes`` into ``rec`` (plus the static NED world declaration); see the module
     docstring. ``speed`` / ``scenarios`` (one, one per episode, or by scenario name) are only used
     to reconstruct the display pose of linear-plant episodes of non-preset scenarios."""
-    episodes = _as_list(episodes)
+    episodes = as_episode_list(episodes)
     labels = episode_names(episodes, names)
     speeds = _per_episode(speed, len(episodes), "speed")
     if isinstance(scenarios, Mapping):
@@ -274,7 +274,7 @@ def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
             for i, (ep, n) in enumerate(zip(episodes, labels))]
 
 
-def _as_list(episodes: Any) -> list[EpisodeResult]:
+def as_episode_list(episodes: Any) -> list[EpisodeResult]:
     if isinstance(episodes, EpisodeResult):
         return [episodes]
     out = list(episodes)

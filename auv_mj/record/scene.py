@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 
 from auv_mj.closedloop.episode import EpisodeResult
 from auv_mj.errors import InputError
-from auv_mj.record.common import REFERENCE_COLOR, _indexes, _shade
+from auv_mj.record.common import REFERENCE_COLOR, time_indexes, shade
 from auv_mj.record.geometry import VehicleGeometry, axis_angle_quats
 from auv_mj.scenarios import PRESETS, Scenario
 
@@ -73,14 +73,14 @@ def pose_quaternions(pose: np.ndarray) -> np.ndarray:
 
 
 # ---- vehicle, path and references ----------------------------------------------------------------
-def _log_vehicle(rec: rr.RecordingStream, base: str, geo: VehicleGeometry, t: np.ndarray,
+def log_vehicle(rec: rr.RecordingStream, base: str, geo: VehicleGeometry, t: np.ndarray,
                  steps: np.ndarray, pose: np.ndarray, fins: np.ndarray | None,
                  rpm: np.ndarray | None) -> None:
     """The vehicle and its moving parts; ``fins`` (K, 4) rad, ``rpm`` (K,) or None."""
-    idx = _indexes(t, steps)
+    idx = time_indexes(t, steps)
     ok = np.all(np.isfinite(pose), axis=1)
     veh = f"{base}/vehicle"
-    rec.send_columns(veh, indexes=_indexes(t[ok], steps[ok]),
+    rec.send_columns(veh, indexes=time_indexes(t[ok], steps[ok]),
                      columns=rr.Transform3D.columns(translation=pose[ok, :3],
                                                     quaternion=pose_quaternions(pose[ok])))
     rec.log(veh, rr.TransformAxes3D(1.0), static=True)
@@ -125,14 +125,14 @@ def _log_vehicle(rec: rr.RecordingStream, base: str, geo: VehicleGeometry, t: np
             static=True)
 
 
-def _log_paths(rec: rr.RecordingStream, base: str, ep: EpisodeResult, t: np.ndarray,
+def log_paths(rec: rr.RecordingStream, base: str, ep: EpisodeResult, t: np.ndarray,
                steps: np.ndarray, pose: np.ndarray, color: tuple[int, int, int]) -> None:
     ok = np.all(np.isfinite(pose[:, :3]), axis=1)
     pts = pose[ok, :3]
     k = len(pts)
     if k == 0:
         return
-    rec.log(f"{base}/path", rr.LineStrips3D([pts], radii=0.03, colors=[_shade(color, 0.55)]),
+    rec.log(f"{base}/path", rr.LineStrips3D([pts], radii=0.03, colors=[shade(color, 0.55)]),
             static=True)
     stride = max(1, math.ceil(k / TRAIL_MAX_ROWS))
     rows = sorted(set(range(0, k, stride)) | {k - 1})
@@ -141,7 +141,7 @@ def _log_paths(rec: rr.RecordingStream, base: str, ep: EpisodeResult, t: np.ndar
         sub = np.unique(np.linspace(0, r, min(r + 1, TRAIL_MAX_POINTS)).round().astype(int))
         strips.append(pts[sub] if len(sub) > 1 else np.repeat(pts[sub], 2, axis=0))
     tt, ss = t[ok][rows], steps[ok][rows]
-    rec.send_columns(f"{base}/trail", indexes=_indexes(tt, ss),
+    rec.send_columns(f"{base}/trail", indexes=time_indexes(tt, ss),
                      columns=rr.LineStrips3D.columns(strips=strips))
     rec.log(f"{base}/trail", rr.LineStrips3D.from_fields(radii=0.08, colors=[color]), static=True)
     dive = ep.loops.get("diving")
@@ -155,7 +155,7 @@ def _log_paths(rec: rr.RecordingStream, base: str, ep: EpisodeResult, t: np.ndar
         psi_ref = np.radians(np.asarray(steer.reference, dtype=float))[ok]
         n = 6.0  # m
         vectors = np.column_stack([n * np.cos(psi_ref), n * np.sin(psi_ref), np.zeros(k)])
-        rec.send_columns(f"{base}/heading_reference", indexes=_indexes(t[ok], steps[ok]),
+        rec.send_columns(f"{base}/heading_reference", indexes=time_indexes(t[ok], steps[ok]),
                          columns=rr.Arrows3D.columns(origins=pts, vectors=vectors))
         rec.log(f"{base}/heading_reference",
                 rr.Arrows3D.from_fields(radii=0.04, colors=[REFERENCE_COLOR]), static=True)

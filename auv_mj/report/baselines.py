@@ -12,6 +12,7 @@ from typing import Any
 from auv_mj.closedloop import PlantOptions, baseline_controller, run_episode
 from auv_mj.paper import rows
 from auv_mj.scenarios import preset
+from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
 
 #: (scenario preset, weights) of every baseline row, and the paper row it is compared with.
 CASES = (
@@ -21,7 +22,6 @@ CASES = (
     ("depth_feasible", "W3", None),
     ("depth_design", "W3", None),
 )
-RPM_LIMIT_5MPS = 4500.0  # rpm: 5 m/s needs 3979 rpm, above the vehicle's 1500
 
 
 def baseline_rows() -> list[dict[str, Any]]:

@@ -102,7 +102,7 @@ def run_record(result: Any, run: int = 0, algorithm: str | None = None) -> dict[
     }
 
 
-def _values(group: Sequence[Mapping[str, Any]], key: str) -> np.ndarray:
+def fitness_values(group: Sequence[Mapping[str, Any]], key: str) -> np.ndarray:
     try:
         return as_fitness([r[key] for r in group])
     except KeyError:

@@ -32,6 +32,7 @@ from auv_mj.experiment.config import ExperimentConfig, build_config
 from auv_mj.study.store import ResultStore, write_text_atomic
 from auv_mj.report import stats
 from auv_mj.report.claims import claims_overview, experiment_claims, render_claims
+from auv_mj.report.formatting import fmt
 
 REFERENCE = "ibka"
 
@@ -43,14 +44,10 @@ def load_experiment_config(root: Path) -> ExperimentConfig:
     return build_config(yaml.safe_load(path.read_text()), str(path))
 
 
-def _fmt(v: Any, digits: int = 4) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, float):
-        if not math.isfinite(v):
-            return "inf" if v > 0 else "nan"
-        return f"{v:.{digits}g}"
-    return str(v)
+def cell(v: Any, digits: int = 4) -> str:
+    """A table cell of the experiment report (:func:`~auv_mj.report.formatting.fmt`, nan as
+    "nan")."""
+    return fmt(v, digits, nan="nan")
 
 
 def equal_evaluation_budget(runs: Sequence[Mapping[str, Any]]) -> int:
@@ -143,7 +140,7 @@ def results_table(summary: Mapping[str, Any], stats_key: str) -> tuple[list[str]
 
 def write_table(root: Path, name: str, header: list[str], rows: list[list[Any]], title: str) -> None:
     md = [f"# {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    md += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in rows]
+    md += ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows]
     write_text_atomic(root / "tables" / f"{name}.md", "\n".join(md) + "\n")
     path = root / "tables" / f"{name}.csv"
     with path.open("w", newline="") as fh:
@@ -304,6 +301,6 @@ def overview(summaries: Sequence[Mapping[str, Any]]) -> str:
             st = block["summary"][alg]
             p = block.get("ranksum_vs_ibka", {}).get(alg, {}).get("p_value")
             lines.append(f"| {s['experiment']} | {s['plant']} | {s['speed']:g} | {alg} | "
-                         f"{_fmt(st['best'])} | {_fmt(st['median'])} | {_fmt(st['iqr'])} | "
-                         f"{_fmt(p)} | {_fmt(base)} | {_fmt(s.get('wall_time_s'))} |")
+                         f"{cell(st['best'])} | {cell(st['median'])} | {cell(st['iqr'])} | "
+                         f"{cell(p)} | {cell(base)} | {cell(s.get('wall_time_s'))} |")
     return "\n".join(lines) + "\n"

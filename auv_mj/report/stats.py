@@ -44,7 +44,7 @@ import numpy as np
 from scipy import stats as sps
 
 from auv_mj.report.basics import (
-    _values,
+    fitness_values,
     as_fitness,
     group_by_algorithm,
     mean_band,
@@ -96,7 +96,7 @@ def summary_by_algorithm(
     """
     out: dict[str, dict[str, float | int]] = {}
     for alg, group in group_by_algorithm(runs).items():
-        x = _values(group, key)
+        x = fitness_values(group, key)
         fin = x[np.isfinite(x)]
         q1, med, q3 = (float(v) for v in quantile(x, [0.25, 0.5, 0.75]))
         out[alg] = {
@@ -221,13 +221,13 @@ def ranksum_vs(
     groups = group_by_algorithm(runs)
     if reference not in groups:
         raise ValueError(f"reference algorithm {reference!r} not in the runs ({sorted(groups)})")
-    ref = _values(groups[reference], key)
+    ref = fitness_values(groups[reference], key)
     med_ref = float(quantile(ref, 0.5))
     out: dict[str, dict[str, Any]] = {}
     for alg, group in groups.items():
         if alg == reference:
             continue
-        other = _values(group, key)
+        other = fitness_values(group, key)
         med = float(quantile(other, 0.5))
         test = ranksum_test(ref, other)
         better = reference if med_ref < med else alg if med < med_ref else "tie"

@@ -12,14 +12,14 @@ from typing import Any
 import numpy as np
 
 from auv_mj.robustness.config import RobustnessConfig, Study
-from auv_mj.robustness.summary import UNPERTURBED, _group, _inf
-from auv_mj.robustness.tables import _scenario_text
+from auv_mj.robustness.summary import UNPERTURBED, group_records, none_as_inf
+from auv_mj.robustness.tables import scenario_text
 
 PALETTE = ("#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#8C564B",
            "#7F7F7F", "#BCBD22", "#17BECF", "#393B79")
 
 
-def _file_name(text: str) -> str:
+def file_name(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.\-]+", "_", text).strip("_") or "study"
 
 
@@ -34,7 +34,7 @@ def plot_boxes(cfg: RobustnessConfig, study: Study, records: Sequence[Mapping[st
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
-    by = _group(records)
+    by = group_records(records)
     planes = study.scenario.planes
     panels = [("fitness", None, None)] + [(f"{p} {m}" if len(planes) > 1 else m, p, m)
                                           for p in planes for m in ("IAE", "IAVU")]
@@ -53,9 +53,9 @@ def plot_boxes(cfg: RobustnessConfig, study: Study, records: Sequence[Mapping[st
             for k, cond in enumerate(conds):
                 recs = by.get((study.name, c, cond), [])
                 if plane is None:
-                    vals = [_inf(r["fitness"]) for r in recs]
+                    vals = [none_as_inf(r["fitness"]) for r in recs]
                 else:
-                    vals = [_inf(None if r["diverged"] else r["metrics"][plane][metric])
+                    vals = [none_as_inf(None if r["diverged"] else r["metrics"][plane][metric])
                             for r in recs]
                 vals = [v for v in vals if math.isfinite(v)]
                 if not vals:
@@ -86,7 +86,7 @@ def plot_boxes(cfg: RobustnessConfig, study: Study, records: Sequence[Mapping[st
     axes[0].legend(handles=[Patch(facecolor=_color(j), alpha=0.55, label=c)
                             for j, c in enumerate(names)], fontsize=8, loc="upper left",
                    ncol=min(4, nc))
-    axes[0].set_title(f"{cfg.name} / {study.name}: {_scenario_text(study)} (whiskers 5-95 %)")
+    axes[0].set_title(f"{cfg.name} / {study.name}: {scenario_text(study)} (whiskers 5-95 %)")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

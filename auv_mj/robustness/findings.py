@@ -11,8 +11,9 @@ import numpy as np
 
 from auv_mj.perturbations import describe_sample
 from auv_mj.robustness.config import RobustnessConfig
-from auv_mj.robustness.summary import _inf, _pct
-from auv_mj.robustness.tables import _fmt, _scenario_text, _signed_pct
+from auv_mj.report.formatting import fmt
+from auv_mj.robustness.summary import none_as_inf, pct_change
+from auv_mj.robustness.tables import scenario_text, signed_pct
 
 
 def _source_text(src: Mapping[str, Any]) -> str:
@@ -57,7 +58,7 @@ def findings(cfg: RobustnessConfig, summary: Mapping[str, Any], meta: Mapping[st
         s = summary["studies"][study.name]
         st, rank = s["stats"], s["ranking"]
         names = study.controller_names
-        lines += [f"## {study.name}: {_scenario_text(study)}", ""]
+        lines += [f"## {study.name}: {scenario_text(study)}", ""]
         lines += ["Controllers: " + "; ".join(f"**{c.name}** = {_source_text(c.source)}"
                                                 for c in study.controllers) + ".", ""]
 
@@ -67,17 +68,17 @@ def findings(cfg: RobustnessConfig, summary: Mapping[str, Any], meta: Mapping[st
         if "linear" in cfg.conditions:
             order = rank["linear"]
             lines.append(f"- On the linear plant (the paper's setting) **{order[0]}** is best "
-                         f"(fitness {_fmt(med(order[0], 'linear'))}); order: "
-                         + ", ".join(f"{c} {_fmt(med(c, 'linear'))}" for c in order) + ".")
+                         f"(fitness {fmt(med(order[0], 'linear'))}); order: "
+                         + ", ".join(f"{c} {fmt(med(c, 'linear'))}" for c in order) + ".")
         if "nominal" in cfg.conditions:
             order = rank["nominal"]
             text = (f"- On the nominal MuJoCo vehicle **{order[0]}** is best (fitness "
-                    f"{_fmt(med(order[0], 'nominal'))}); order: "
-                    + ", ".join(f"{c} {_fmt(med(c, 'nominal'))}" for c in order) + ".")
+                    f"{fmt(med(order[0], 'nominal'))}); order: "
+                    + ", ".join(f"{c} {fmt(med(c, 'nominal'))}" for c in order) + ".")
             if "linear" in cfg.conditions:
                 text += (" Moving from the linear model to the nonlinear vehicle changes the "
                          "fitness by " + ", ".join(
-                             f"{c} {_signed_pct(st[c]['nominal']['degradation_pct']['fitness'])}"
+                             f"{c} {signed_pct(st[c]['nominal']['degradation_pct']['fitness'])}"
                              for c in names) + ".")
                 if rank["linear"][0] != order[0]:
                     text += (f" The ranking changes: the linear plant's best ({rank['linear'][0]})"
@@ -95,7 +96,7 @@ def findings(cfg: RobustnessConfig, summary: Mapping[str, Any], meta: Mapping[st
             if base is not None:
                 worst_fams = []
                 for f in fams:
-                    degs = [_pct(med(c, f.name), med(c, base)) for c in names]
+                    degs = [pct_change(med(c, f.name), med(c, base)) for c in names]
                     finite = [d for d in degs if d is not None and math.isfinite(d)]
                     if finite:
                         worst_fams.append((float(np.median(finite)), f.name, degs))
@@ -104,23 +105,23 @@ def findings(cfg: RobustnessConfig, summary: Mapping[str, Any], meta: Mapping[st
                     drivers = []
                     for p in study.scenario.planes:
                         for metric in ("IAE", "IAVU"):
-                            ch = [_pct(st[c][name]["metrics"][p][metric]["median"],
+                            ch = [pct_change(st[c][name]["metrics"][p][metric]["median"],
                                        st[c][base]["metrics"][p][metric]["median"]) for c in names]
                             ch = [x for x in ch if x is not None and math.isfinite(x)]
                             if ch:
                                 pre = f"{p} " if len(study.scenario.planes) > 1 else ""
-                                drivers.append(f"{pre}{metric} {_signed_pct(float(np.median(ch)))}")
+                                drivers.append(f"{pre}{metric} {signed_pct(float(np.median(ch)))}")
                     lines.append(
                         f"- Family {name} ({_family_text(cfg.family(name))}): the median "
-                        f"fitness changes by {_signed_pct(m)} against the {base} plant (median "
+                        f"fitness changes by {signed_pct(m)} against the {base} plant (median "
                         f"over controllers; per controller: "
-                        + ", ".join(f"{c} {_signed_pct(d)}" for c, d in zip(names, degs,
+                        + ", ".join(f"{c} {signed_pct(d)}" for c, d in zip(names, degs,
                                                                          strict=True))
                         + (f"; median change of {', '.join(drivers)}" if drivers else "")
                         + ").")
                 if len(worst_fams) > 3:
                     m, name, _ = worst_fams[-1]
-                    lines.append(f"- Mildest family: {name} ({_signed_pct(m)} against the "
+                    lines.append(f"- Mildest family: {name} ({signed_pct(m)} against the "
                                  f"{base} plant).")
         pooled = s["pooled_perturbed"]
         div = [(c, pooled[c]["diverged"]) for c in names if c in pooled]
@@ -147,21 +148,21 @@ def findings(cfg: RobustnessConfig, summary: Mapping[str, Any], meta: Mapping[st
                 lines.append("- No perturbed run spent more than half of the time at the fin "
                              "limit.")
             spread = ", ".join(
-                f"{c} {_fmt(pooled[c]['fitness']['median'])} [{_fmt(pooled[c]['fitness']['p5'], 3)}"
-                f", {_fmt(pooled[c]['fitness']['p95'], 3)}]" for c in names if c in pooled)
+                f"{c} {fmt(pooled[c]['fitness']['median'])} [{fmt(pooled[c]['fitness']['p5'], 3)}"
+                f", {fmt(pooled[c]['fitness']['p95'], 3)}]" for c in names if c in pooled)
             lines.append(f"- Over all perturbed runs pooled, fitness median [5 %, 95 %]: {spread}.")
             if cfg.linear:
                 tail = [(c, pooled[c]["fitness"]["p95"] / med(c, "linear")) for c in names
                         if c in pooled and med(c, "linear") > 0]
                 lines.append("- The 95th percentile of the pooled perturbed runs is "
-                             + ", ".join(f"{c} {_fmt(x, 3)}x" for c, x in tail)
+                             + ", ".join(f"{c} {fmt(x, 3)}x" for c, x in tail)
                              + " the controller's own linear-plant fitness.")
             worst_c = max((c for c in names if c in pooled),
-                          key=lambda c: _inf(pooled[c]["worst_run"]["fitness"]))
+                          key=lambda c: none_as_inf(pooled[c]["worst_run"]["fitness"]))
             w = pooled[worst_c]["worst_run"]
             sample = cfg.plant_set(w["condition"])[w["index"]]
             lines.append(f"- The single worst run: {worst_c} under {w['condition']} #{w['index']} "
-                         f"({describe_sample(sample)}), fitness {_fmt(_inf(w['fitness']))}"
+                         f"({describe_sample(sample)}), fitness {fmt(none_as_inf(w['fitness']))}"
                          + (f", diverged: {w['reason']}" if w["diverged"] else "") + ".")
         lines.append("")
     mism = summary.get("rerun_mismatches") or []

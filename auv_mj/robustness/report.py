@@ -37,12 +37,12 @@ from auv_mj.robustness.figures import (
     PALETTE,
     ROLE_LABEL,
     ROLE_STYLE,
-    _file_name,
+    file_name,
     plot_boxes,
     plot_worst,
 )
 from auv_mj.robustness.findings import findings
-from auv_mj.robustness.reruns import _rerun_mismatches, rerun_selected, write_recording
+from auv_mj.robustness.reruns import rerun_mismatches, rerun_selected, write_recording
 from auv_mj.robustness.summary import METRICS, UNPERTURBED, aggregate
 from auv_mj.robustness.tables import write_tables
 
@@ -76,11 +76,11 @@ def write_report(root: str | Path, cfg: RobustnessConfig, records: Sequence[Mapp
     outputs: dict[str, Any] = {"tables": write_tables(root, cfg, summary["studies"])}
     if cfg.figures or cfg.rerun:
         reruns = rerun_selected(cfg, summary["studies"])
-        summary["rerun_mismatches"] = _rerun_mismatches(reruns)
+        summary["rerun_mismatches"] = rerun_mismatches(reruns)
         if cfg.figures:
             figs = []
             for study in cfg.studies:
-                stem = _file_name(study.name)
+                stem = file_name(study.name)
                 figs.append(str(plot_boxes(cfg, study, records,
                                            root / "figures" / f"{stem}_boxes.png")))
                 figs.append(str(plot_worst(cfg, study, reruns.get(study.name, {}),

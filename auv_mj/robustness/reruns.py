@@ -12,7 +12,7 @@ from typing import Any
 from auv_mj.closedloop import EpisodeResult
 from auv_mj.perturbations import evaluate_pairs
 from auv_mj.robustness.config import RobustnessConfig
-from auv_mj.robustness.summary import UNPERTURBED, _inf
+from auv_mj.robustness.summary import UNPERTURBED, none_as_inf
 
 
 def rerun_selected(cfg: RobustnessConfig, summary: Mapping[str, Any]
@@ -52,12 +52,12 @@ def rerun_selected(cfg: RobustnessConfig, summary: Mapping[str, Any]
     return out
 
 
-def _rerun_mismatches(reruns: Mapping[str, Any]) -> list[str]:
+def rerun_mismatches(reruns: Mapping[str, Any]) -> list[str]:
     bad = []
     for study, per in reruns.items():
         for ctrl, roles in per.items():
             for role, (ep, ref) in roles.items():
-                f = _inf(ref.get("fitness"))
+                f = none_as_inf(ref.get("fitness"))
                 if not math.isclose(ep.fitness, f, rel_tol=1e-9, abs_tol=1e-9):
                     bad.append(f"{study}/{ctrl}/{role}: recorded {f}, re-run {ep.fitness}")
     return bad

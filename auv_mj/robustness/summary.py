@@ -19,25 +19,25 @@ METRICS = ("IAE", "ITAE", "IAVU", "OV")
 UNPERTURBED = ("linear", "nominal")
 
 
-def _inf(v: Any) -> float:
+def none_as_inf(v: Any) -> float:
     return math.inf if v is None else float(v)
 
 
 def _quantiles(values: Sequence[Any]) -> dict[str, float]:
-    x = [_inf(v) for v in values]
+    x = [none_as_inf(v) for v in values]
     if not x:
         return {"median": math.nan, "p5": math.nan, "p95": math.nan, "mean": math.nan}
     p5, med, p95 = (float(v) for v in quantile(x, [0.05, 0.5, 0.95]))
     return {"median": med, "p5": p5, "p95": p95, "mean": float(np.mean(x))}
 
 
-def _pct(new: float, old: float) -> float | None:
+def pct_change(new: float, old: float) -> float | None:
     if not (math.isfinite(new) and math.isfinite(old)) or old == 0:
         return None if not math.isinf(new) else math.inf
     return (new / old - 1.0) * 100.0
 
 
-def _group(records: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str, str], list[Mapping]]:
+def group_records(records: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str, str], list[Mapping]]:
     by: dict[tuple[str, str, str], list[Mapping]] = defaultdict(list)
     for r in records:
         by[(r["study"], r["controller"], r["condition"])].append(r)
@@ -45,19 +45,19 @@ def _group(records: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str, str], l
 
 
 def _median_index(recs: Sequence[Mapping[str, Any]]) -> int:
-    order = sorted(range(len(recs)), key=lambda i: (_inf(recs[i]["fitness"]), i))
+    order = sorted(range(len(recs)), key=lambda i: (none_as_inf(recs[i]["fitness"]), i))
     return order[(len(order) - 1) // 2]
 
 
 def _worst_index(recs: Sequence[Mapping[str, Any]]) -> int:
-    return max(range(len(recs)), key=lambda i: (_inf(recs[i]["fitness"]), -i))
+    return max(range(len(recs)), key=lambda i: (none_as_inf(recs[i]["fitness"]), -i))
 
 
 def _tracking(r: Mapping[str, Any]) -> float:
     """Sum of the loops' IAE (+inf for a diverged run)."""
     if r["diverged"]:
         return math.inf
-    return sum(_inf(m["IAE"]) for m in r["metrics"].values())
+    return sum(none_as_inf(m["IAE"]) for m in r["metrics"].values())
 
 
 def _worst_tracking_index(recs: Sequence[Mapping[str, Any]]) -> int:
@@ -66,7 +66,7 @@ def _worst_tracking_index(recs: Sequence[Mapping[str, Any]]) -> int:
 
 def aggregate(cfg: RobustnessConfig, records: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Statistics per study, controller and condition; rankings; pooled median and worst runs."""
-    by = _group(records)
+    by = group_records(records)
     out: dict[str, Any] = {}
     for study in cfg.studies:
         planes = study.scenario.planes
@@ -93,11 +93,11 @@ def aggregate(cfg: RobustnessConfig, records: Sequence[Mapping[str, Any]]) -> di
             if cfg.linear:
                 lin = stats[c]["linear"]
                 for entry in stats[c].values():
-                    deg = {"fitness": _pct(entry["fitness"]["median"], lin["fitness"]["median"])}
+                    deg = {"fitness": pct_change(entry["fitness"]["median"], lin["fitness"]["median"])}
                     for p in planes:
                         pre = f"{p}." if len(planes) > 1 else ""
                         for m in ("IAE", "ITAE", "IAVU"):
-                            deg[pre + m] = _pct(entry["metrics"][p][m]["median"],
+                            deg[pre + m] = pct_change(entry["metrics"][p][m]["median"],
                                                 lin["metrics"][p][m]["median"])
                         ov = entry["metrics"][p]["OV"]["median"] - lin["metrics"][p]["OV"]["median"]
                         deg[pre + "OV_points"] = ov

@@ -9,36 +9,20 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from auv_mj.study.store import write_text_atomic
+from auv_mj.report.formatting import fmt
 from auv_mj.robustness.config import RobustnessConfig, Study
 from auv_mj.robustness.summary import METRICS
 
 
-def _fmt(v: Any, digits: int = 4) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        if math.isnan(v):
-            return "-"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return f"{v:.{digits}g}"
-    return str(v)
-
-
 def _band(q: Mapping[str, float]) -> str:
     if q["p5"] == q["median"] == q["p95"]:  # one run (or all equal)
-        return _fmt(q["median"])
-    return f"{_fmt(q['median'])} [{_fmt(q['p5'], 3)}, {_fmt(q['p95'], 3)}]"
+        return fmt(q["median"])
+    return f"{fmt(q['median'])} [{fmt(q['p5'], 3)}, {fmt(q['p95'], 3)}]"
 
 
-def _signed_pct(v: float | None) -> str:
+def signed_pct(v: float | None) -> str:
     if v is None:
         return "-"
     if math.isinf(v):
@@ -54,7 +38,7 @@ def _write_table(root: Path, name: str, sections: Sequence[tuple[str, list[str],
         md += [note, ""]
     for heading, header, rows in sections:
         md += [f"## {heading}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        md += ["| " + " | ".join(v if isinstance(v, str) else _fmt(v) for v in row) + " |"
+        md += ["| " + " | ".join(v if isinstance(v, str) else fmt(v) for v in row) + " |"
                for row in rows]
         md.append("")
     write_text_atomic(root / "tables" / f"{name}.md", "\n".join(md))
@@ -98,7 +82,7 @@ def write_tables(root: Path, cfg: RobustnessConfig, summary: Mapping[str, Any]) 
                 e = s["stats"][c][cond]
                 rank = s["ranking"][cond].index(c) + 1
                 deg = (e.get("degradation_pct") or {}).get("fitness")
-                rows.append([cond, c, e["n"], _band(e["fitness"]), _signed_pct(deg)]
+                rows.append([cond, c, e["n"], _band(e["fitness"]), signed_pct(deg)]
                             + [_band(e["metrics"][p][m]) for p, m, _ in mk]
                             + [f"{100 * e['diverged']:.0f} %", f"{100 * e['saturated']:.0f} %",
                                rank])
@@ -108,7 +92,7 @@ def write_tables(root: Path, cfg: RobustnessConfig, summary: Mapping[str, Any]) 
                                  e["fitness"]["p5"], e["fitness"]["p95"], deg]
                                 + [flat.get(k) for k in mkeys_all]
                                 + [e["diverged"], e["saturated"], rank])
-        sections.append((f"{study.name}: {_scenario_text(study)}", header, rows))
+        sections.append((f"{study.name}: {scenario_text(study)}", header, rows))
     _write_table(root, "summary", sections, csv_header, csv_rows,
                  f"{cfg.name}: per controller and condition",
                  "median [5th, 95th percentile] over the plant samples of each condition; "
@@ -125,7 +109,7 @@ def write_tables(root: Path, cfg: RobustnessConfig, summary: Mapping[str, Any]) 
             order = s["ranking"][cond]
             first = order[0]
             rows.append([cond, first, s["stats"][first][cond]["fitness"]["median"],
-                         ", ".join(f"{c} ({_fmt(s['stats'][c][cond]['fitness']['median'])})"
+                         ", ".join(f"{c} ({fmt(s['stats'][c][cond]['fitness']['median'])})"
                                    for c in order)])
             csv_rows.append([study.name, cond, first, s["stats"][first][cond]["fitness"]["median"],
                              " > ".join(order)])
@@ -144,8 +128,8 @@ def write_tables(root: Path, cfg: RobustnessConfig, summary: Mapping[str, Any]) 
             for c in study.controller_names:
                 degs = [s["stats"][c][cond]["degradation_pct"]["fitness"]
                         for cond in cfg.conditions]
-                rows.append([c, _fmt(s["stats"][c]["linear"]["fitness"]["median"])]
-                            + [_signed_pct(d) for d in degs])
+                rows.append([c, fmt(s["stats"][c]["linear"]["fitness"]["median"])]
+                            + [signed_pct(d) for d in degs])
                 csv_rows += [[study.name, c, cond, d] for cond, d in zip(cfg.conditions, degs,
                                                                           strict=True)]
             sections.append((study.name, ["controller", "linear fitness"] + cfg.conditions, rows))
@@ -158,6 +142,6 @@ def write_tables(root: Path, cfg: RobustnessConfig, summary: Mapping[str, Any]) 
     return paths
 
 
-def _scenario_text(study: Study) -> str:
+def scenario_text(study: Study) -> str:
     sc = study.scenario
     return f"scenario {sc.name}, {sc.speed:g} m/s, {sc.duration:g} s"

@@ -14,6 +14,7 @@ Coefficients are non-dimensional ("primed"); they are made dimensional with the 
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Iterable, Mapping
 from types import MappingProxyType
 
@@ -61,6 +62,15 @@ DAMPING_COEFFICIENTS: tuple[str, ...] = tuple(
 
 #: Propeller speed (rpm) per m/s of steady surge speed: u = 0.012 n_p, n_p in rad/s.
 RPM_PER_MPS = 60.0 / (2.0 * np.pi * 0.012)
+
+#: The vehicle's design speed, m/s (6 ft/s).
+DESIGN_SPEED = 1.8288
+#: The propeller limit (rpm) the protocol's 5 m/s runs use: 5 m/s needs 3979 rpm, above the
+#: vehicle's own 1500 (the configs and the benchmarks set it explicitly).
+RPM_LIMIT_5MPS = 4500.0
+#: Headroom of an automatically raised propeller limit over the steady rpm of the speed
+#: (:func:`raised_rpm_limit`).
+RPM_HEADROOM = 1.15
 
 
 @dataclasses.dataclass(frozen=True)
@@ -166,6 +176,15 @@ class VehicleParams:
     def rpm_for_speed(self, speed: float) -> float:
         """Steady propeller speed (rpm) for a surge speed (m/s) through the water."""
         return speed / self.prop_speed_ratio * 60.0 / (2.0 * np.pi)
+
+    def raised_rpm_limit(self, speed: float) -> float:
+        """The propeller limit (rpm) for a run at ``speed`` (m/s): the vehicle's own when it
+        suffices, else the steady rpm times :data:`RPM_HEADROOM`, rounded up to 100 rpm. The one
+        rpm-limit policy (``evaluate``, the speed perturbations, the numeric linearisation)."""
+        needed = self.rpm_for_speed(speed)
+        if needed <= self.rpm_limit:
+            return self.rpm_limit
+        return float(math.ceil(needed * RPM_HEADROOM / 100.0) * 100.0)
 
     def with_coefficients_scaled(
         self, factors: Mapping[str, float] | None = None, *, groups: Mapping[str, float] | None = None

@@ -1,0 +1,26 @@
+"""Number formatting for the Markdown tables and texts of every report (one place)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+
+def fmt(v: Any, digits: int = 4, *, nan: str = "-") -> str:
+    """A table cell: ``digits`` significant digits; None and nan as ``nan`` ("-" by default),
+    infinities as ``inf``/``-inf``, booleans as yes/no, integers exactly."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        if math.isnan(v):
+            return nan
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return f"{v:.{digits}g}"
+    return str(v)
