@@ -152,13 +152,12 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     if args.duration is not None:
         scenario = dataclasses.replace(scenario, duration=args.duration)
     controller = _controller_from_args(args, scenario)
-    if args.weights is not None:
-        from auv_mj.metrics import parse_weights
+    from auv_mj.closedloop.options import resolve_weights
 
-        try:
-            parse_weights(args.weights)
-        except ValueError as exc:
-            raise InputError(f"--weights: {exc}") from None
+    try:  # parsed once, here; the episode gets the typed weights per loop
+        weights = resolve_weights(scenario, args.weights)
+    except InputError as exc:
+        raise InputError(f"--weights: {exc}") from None
     rpm_limit = args.rpm_limit
     if rpm_limit is None and args.plant == "mujoco":
         raised = NPS_AUV_II.raised_rpm_limit(scenario.speed)  # the one rpm-limit policy
@@ -170,7 +169,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     if rpm_limit is not None and not rpm_limit > 0:
         raise InputError(f"--rpm-limit must be positive, got {rpm_limit}")
     plant = PlantOptions(kind=args.plant, rpm_limit=rpm_limit)
-    ep = run_episode(scenario, controller, plant=plant, weights=args.weights)
+    ep = run_episode(scenario, controller, plant=plant, weights=weights)
     if args.out:
         write_trajectory_csv(args.out, ep)
     if args.rrd:
@@ -319,26 +318,27 @@ def _run_robustness(args: argparse.Namespace) -> int:
 
 
 # ---- bench -----------------------------------------------------------------------------------------
+#: ``auv-mj bench --profile`` targets and scenarios (checked against the bench's own lists in
+#: tests/test_bench.py; kept here so that ``--help`` does not import the benchmark).
+BENCH_PROFILES = ("mujoco", "mujoco-batched", "linear", "naive", "floor")
+BENCH_SCENARIOS = ("heading", "depth")
+
+
 def _add_bench(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the measurements as JSON")
     p.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
-    p.add_argument("--profile", default=None,
-                   choices=["mujoco", "mujoco-batched", "linear", "naive", "floor"],
+    p.add_argument("--profile", default=None, choices=BENCH_PROFILES,
                    help="profile one measurement with cProfile instead")
-    p.add_argument("--scenario", default=None, help="scenario for --profile (heading or depth)")
+    p.add_argument("--scenario", default="heading", choices=BENCH_SCENARIOS,
+                   help="scenario for --profile (default heading)")
 
 
 def _run_bench(args: argparse.Namespace) -> int:
-    from auv_mj.bench import main as bench_main
+    from auv_mj.bench import run
 
-    argv = [flag for flag, on in (("--json", args.json), ("--quick", args.quick),
-                                  ("--quiet", args.quiet)) if on]
-    if args.profile:
-        argv += ["--profile", args.profile]
-    if args.scenario:
-        argv += ["--scenario", args.scenario]
-    return bench_main(argv)
+    return run(json_output=args.json, quick=args.quick, quiet=args.quiet,
+               profile_target=args.profile, scenario=args.scenario)
 
 
 Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]

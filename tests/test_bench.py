@@ -149,3 +149,12 @@ def test_population_is_distinct_and_in_the_search_space():
     for c in pop:
         g = c.gains["diving"]
         assert 2 <= g.horizon <= 30 and 0.01 <= g.r[0] <= 1.0
+
+
+def test_cli_bench_choices_are_the_benchmarks():
+    """``auv-mj bench`` is parsed once, in the CLI; its choices are the benchmark's own lists."""
+    from auv_mj import bench, cli
+    from auv_mj.bench.common import SCENARIOS
+
+    assert cli.BENCH_PROFILES == bench.PROFILE_TARGETS
+    assert cli.BENCH_SCENARIOS == SCENARIOS

@@ -58,6 +58,8 @@ def test_no_upward_imports():
         unit = _unit(path)
         if unit == "__init__":
             continue
+        if path.name == "__main__.py":  # an entry point (``python -m``) is a command line
+            unit = "cli"
         for target in _imports(path):
             if target != unit and RANKS.get(target, 0) > RANKS[unit]:
                 bad.append(f"{path.relative_to(PACKAGE)} imports auv_mj.{target}")

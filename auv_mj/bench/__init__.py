@@ -28,24 +28,23 @@ replays (the spread there is real: shortcut steps vs OSQP steps). A separate, un
 episode kind wraps the MPC solve, the plant advance and the health check in timers to say where
 the time goes (``breakdown_ms``).
 
-:func:`run_bench` returns the result as a dict; :func:`main` is the command line
-(``auv-mj bench [--json] [--quick] [--profile WHAT]``).
+:func:`run_bench` returns the result as a dict; :func:`run` is ``auv-mj bench [--json] [--quick]
+[--profile WHAT]`` with the arguments parsed once, by :mod:`auv_mj.cli`.
 
 Modules: :mod:`~auv_mj.bench.common` (settings, timing, the population),
 :mod:`~auv_mj.bench.measure` (the in-process measurements), :mod:`~auv_mj.bench.population`
 (the worker pool), :mod:`~auv_mj.bench.run` (:func:`run_bench`, the goals),
 :mod:`~auv_mj.bench.report` (:func:`format_table`) and :mod:`~auv_mj.bench.naive` (the naive
-reference); ``python -m auv_mj.bench`` runs :func:`main`.
+reference); ``python -m auv_mj.bench`` is ``auv-mj bench``.
 """
 
 from __future__ import annotations
 
-import argparse
 import cProfile
 import io
 import json
 import pstats
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 from auv_mj.bench.common import HEADLINE as HEADLINE
@@ -71,7 +70,8 @@ from auv_mj.bench.run import machine_info as machine_info
 from auv_mj.bench.run import versions as versions
 from auv_mj.closedloop import baseline_controller, run_episodes
 
-__all__ = ["GOALS", "BenchConfig", "format_table", "main", "run_bench", "sample_population"]
+__all__ = ["GOALS", "PROFILE_TARGETS", "BenchConfig", "format_table", "run", "run_bench",
+           "sample_population"]
 
 
 PROFILE_TARGETS = ("mujoco", "mujoco-batched", "linear", "naive", "floor")
@@ -104,26 +104,15 @@ def profile(target: str, scenario_name: str = "heading", top: int = 25,
     return buf.getvalue()
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``auv-mj bench [--json] [--quick] [--profile WHAT]``; returns the exit code."""
-    parser = argparse.ArgumentParser(
-        prog="auv-mj bench",
-        description="Closed-loop rollout throughput: floor, episodes on both plants (alone and "
-                    "batched), the naive reference, MPC solves, 1 vs 2 worker processes.")
-    parser.add_argument("--json", action="store_true", help="print the result as JSON")
-    parser.add_argument("--quick", action="store_true",
-                        help="shortened durations and repetitions (a smoke test, not a benchmark)")
-    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    parser.add_argument("--profile", choices=PROFILE_TARGETS, default=None,
-                        help="print a cProfile of one measurement (heading) instead")
-    parser.add_argument("--scenario", choices=SCENARIOS, default="heading",
-                        help="scenario of --profile (default heading)")
-    args = parser.parse_args(argv)
-    if args.profile:
-        print(profile(args.profile, args.scenario))
+def run(*, json_output: bool = False, quick: bool = False, quiet: bool = False,
+        profile_target: str | None = None, scenario: str = "heading") -> int:
+    """``auv-mj bench``: the arguments come parsed and validated from :mod:`auv_mj.cli` (the one
+    parser; ``python -m auv_mj.bench`` goes through it too). Returns the exit code."""
+    if profile_target:
+        print(profile(profile_target, scenario))
         return 0
-    out = run_bench(quick=args.quick, quiet=args.quiet)
-    if args.json:
+    out = run_bench(quick=quick, quiet=quiet)
+    if json_output:
         print(json.dumps(out, indent=2))
     else:
         print(format_table(out))

@@ -1,7 +1,7 @@
-"""``python -m auv_mj.bench``: the benchmark's command line (:func:`auv_mj.bench.main`)."""
+"""``python -m auv_mj.bench``: the same as ``auv-mj bench`` (one parser, in :mod:`auv_mj.cli`)."""
 
 import sys
 
-from auv_mj.bench import main
+from auv_mj.cli import main
 
-sys.exit(main())
+sys.exit(main(["bench", *sys.argv[1:]]))

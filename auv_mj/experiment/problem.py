@@ -52,7 +52,10 @@ def controller_from_vector(scenario: Scenario, x: Sequence[float]) -> Controller
         nx = len(PLANES[plane].states)
         q = tuple(float(v) for v in x[i:i + nx])
         r = (float(x[i + nx]),)
-        horizon = int(round(float(x[i + nx + 1])))
+        horizon = float(x[i + nx + 1])
+        if horizon != int(horizon):  # the search space rounds integer dimensions (once)
+            raise ValueError(f"the horizon of {plane} must be an integer, got {horizon:g}")
+        horizon = int(horizon)
         gains[plane] = LoopGains(q, r, horizon)
         i += nx + 2
     if i != len(x):
@@ -127,5 +130,11 @@ class TuningProblem:
         return self.evaluate([x])[0]
 
     def map(self, func: Callable[[Any], float], xs: Iterable[Sequence[float]]) -> list[float]:
-        """``workers`` hook of :func:`auv_mj.optim.minimize`: evaluate a population in one batch."""
-        return self.evaluate(list(xs))
+        """``workers`` hook of :func:`auv_mj.optim.minimize`: evaluate a population in one batch.
+
+        ``func`` is the objective ``minimize`` was given; when it is this problem, the population
+        runs as one batch of episodes; any other function is mapped over ``xs`` one by one."""
+        xs = list(xs)
+        if func is self:
+            return self.evaluate(xs)
+        return [float(func(x)) for x in xs]
