@@ -38,7 +38,11 @@ def _pid_alive(pid: int) -> bool:
         return False
     except PermissionError:  # exists, owned by another user
         return True
-    return True
+    stat = Path(f"/proc/{pid}/stat")
+    try:  # a killed process its parent has not reaped yet (a zombie) is gone too
+        return stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
 
 
 def folder_kind(root: Path) -> str | None:
