@@ -12,10 +12,10 @@ from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 from typing import Any
 
-import numpy as np
 
 from auv_mj.errors import InputError
 from auv_mj.scenarios import PLANES
+from auv_mj.study.yamlio import plain_data
 
 #: Default standard deviations of the feedback noise (SI: m/s, rad/s, rad, m), per plane and state:
 #: a DVL-class velocity (0.02 m/s), a gyro (0.2 deg/s), an AHRS (heading 0.5 deg, pitch 0.2 deg)
@@ -80,16 +80,6 @@ FAMILIES: Mapping[str, _Family] = MappingProxyType({
                      1.0, mujoco_only=False),
     "combined": _Family("several families at once (members)", {}, None),
 })
-
-
-def plain_data(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): plain_data(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [plain_data(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
 
 
 def number_value(value: Any, where: str) -> float:

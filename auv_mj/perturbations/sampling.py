@@ -16,7 +16,8 @@ import numpy as np
 
 from auv_mj.closedloop import PlantOptions
 from auv_mj.errors import InputError
-from auv_mj.perturbations.families import AXES, FAMILIES, FamilySpec, plain_data
+from auv_mj.perturbations.families import AXES, FAMILIES, FamilySpec
+from auv_mj.study.yamlio import plain_data
 from auv_mj.scenarios import Scenario
 from auv_mj.vehicle.constants import COEFFICIENTS, VehicleParams, coefficient_groups
 

@@ -27,7 +27,7 @@ from auv_mj.closedloop import Controller, MPCOptions, PlantOptions, baseline_con
 from auv_mj.errors import InputError
 from auv_mj.study.schema import At, boolean, integer, mapping, safe_name, string
 from auv_mj.study.sections import mpc_section, plant_section, weights_section
-from auv_mj.study.yamlio import LocatedDict, load_yaml
+from auv_mj.study.yamlio import LocatedDict, load_yaml, plain_data
 from auv_mj.metrics import Weights
 from auv_mj.perturbations import (
     FamilySpec,
@@ -122,14 +122,6 @@ class RobustnessConfig:
 
 
 # ---- controllers ----------------------------------------------------------------------------------
-def _plainify(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): _plainify(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plainify(v) for v in value]
-    return value
-
-
 def _check_planes(controller: Controller, scenario: Scenario, at: At, what: str) -> None:
     missing = sorted(set(scenario.planes) - set(controller.gains))
     if missing:
@@ -384,12 +376,12 @@ def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | N
     seed = integer(m.get("seed", 0), at.key(m, "seed"), minimum=0)
     resolved = {
         "name": name, "description": string(m.get("description", ""), at.key(m, "description")),
-        "seed": seed, "plant": _plainify(plant_map), "mpc": _plainify(m.get("mpc") or {}),
+        "seed": seed, "plant": plain_data(plant_map), "mpc": plain_data(m.get("mpc") or {}),
         "chunk_size": chunk,
-        "studies": [{"name": s.name, "scenario": _plainify(sd["scenario"]),
-                     **({"weights": _plainify(sd["weights"])} if "weights" in sd else {}),
+        "studies": [{"name": s.name, "scenario": plain_data(sd["scenario"]),
+                     **({"weights": plain_data(sd["weights"])} if "weights" in sd else {}),
                      "controllers": [{"name": c.name, "gains": c.controller.to_dict(),
-                                      "source": _plainify(c.source)} for c in s.controllers]}
+                                      "source": plain_data(c.source)} for c in s.controllers]}
                     for s, sd in zip(studies, studies_data, strict=True)],
         "conditions": {"linear": linear, "nominal": nominal,
                        "families": [f.to_dict() for f in families]},

@@ -7,9 +7,11 @@ mapping is a :class:`LocatedDict` that knows the line of each of its keys, so a 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from auv_mj.errors import InputError
@@ -78,12 +80,16 @@ def load_yaml(path: str | Path) -> Any:
 
 def dump_yaml(data: Any) -> str:
     """Plain YAML text of plain data (for the resolved config written with the results)."""
-    return yaml.safe_dump(_plain(data), sort_keys=False, default_flow_style=None)
+    return yaml.safe_dump(plain_data(data), sort_keys=False, default_flow_style=None)
 
 
-def _plain(data: Any) -> Any:
-    if isinstance(data, dict):
-        return {k: _plain(v) for k, v in data.items()}
-    if isinstance(data, (list, tuple)):
-        return [_plain(v) for v in data]
-    return data
+def plain_data(value: Any) -> Any:
+    """Plain dicts (string keys), lists and Python scalars of nested mappings, sequences and
+    numpy scalars (the one converter for YAML/JSON-ready config data)."""
+    if isinstance(value, Mapping):
+        return {str(k): plain_data(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain_data(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
