@@ -5,6 +5,7 @@ folder."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import subprocess
@@ -215,3 +216,33 @@ def test_resume_with_fewer_runs_than_the_folder_holds_is_refused(tmp_path, capsy
     assert yaml.safe_load((out / "config.yaml").read_text())["runs"] == 4
     summary = json.loads((out / "summary.json").read_text())
     assert [summary["equal_iterations"]["summary"][a]["n"] for a in ("ibka", "pso")] == [4, 4]
+
+
+# ---- the same numbers as before the study layer -------------------------------------------------
+def _close(a, b, path: str = "") -> list[str]:
+    if isinstance(a, dict):
+        if set(a) != set(b):
+            return [f"{path}: keys {sorted(set(a) ^ set(b))}"]
+        return [d for k in a for d in _close(a[k], b[k], f"{path}.{k}")]
+    if isinstance(a, list):
+        if len(a) != len(b):
+            return [f"{path}: length {len(a)} != {len(b)}"]
+        return [d for i, (u, v) in enumerate(zip(a, b, strict=True))
+                for d in _close(u, v, f"{path}[{i}]")]
+    if isinstance(a, float) and isinstance(b, (int, float)):
+        return [] if math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-300) else [f"{path}: {a} != {b}"]
+    return [] if a == b else [f"{path}: {a!r} != {b!r}"]
+
+
+def test_results_are_those_of_the_code_before_the_study_layer(tmp_path):
+    """A tiny experiment, a tiny robustness study, a speed-family study (the rpm auto-raise) and
+    numeric linear models (their rpm limit) against the numbers commit b25f8e4 wrote."""
+    expected = json.loads((ROOT / "tests" / "data" / "pre_refactor_b25f8e4.json").read_text())
+    expected.pop("_about")
+    out = tmp_path / "now.json"
+    res = subprocess.run([sys.executable, str(ROOT / "tests" / "data" / "make_pre_refactor.py"),
+                          str(out)], cwd=ROOT, capture_output=True, text=True, timeout=600,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert res.returncode == 0, res.stderr
+    diffs = _close(expected, json.loads(out.read_text()))
+    assert not diffs, "\n".join(diffs[:20])
