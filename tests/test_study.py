@@ -194,6 +194,9 @@ def test_folders_of_another_kind_are_refused(tmp_path, capsys):
     assert code == 2 and "robustness study" in error_line(err)
     code, err = main(capsys, "report", str(rob))
     assert code == 2 and "robustness study" in error_line(err)
+    code, err = main(capsys, "report", str(tmp_path))  # a folder of results of both kinds
+    assert code == 0, err
+    assert "tiny rebuilt" in err and "tiny_study" not in err
     # folders written before the marker existed are recognised by their contents
     (exp / "study.json").unlink()
     code, err = main(capsys, "robustness", str(study_cfg), "--out", str(exp), "--resume",

@@ -29,6 +29,7 @@ import yaml
 from auv_mj.closedloop import Controller, EpisodeResult, baseline_controller, run_episodes
 from auv_mj.errors import InputError
 from auv_mj.experiment.config import ExperimentConfig, build_config
+from auv_mj.study.folder import folder_kind
 from auv_mj.study.store import ResultStore, write_text_atomic
 from auv_mj.report import stats
 from auv_mj.report.claims import claims_overview, experiment_claims, render_claims
@@ -266,12 +267,16 @@ def experiment_dirs(root: str | Path) -> list[Path]:
     if (root / "config.yaml").exists():
         return [root]
     subs = []
+
+    def is_experiment(d: Path) -> bool:  # a robustness study's folder beside them is not one
+        return (d / "config.yaml").exists() and folder_kind(d) in (None, "experiment")
+
     if root.is_dir():
         for p in sorted(root.iterdir()):
             if (p / "config.yaml").exists():
-                subs.append(p)
+                subs += [p] if is_experiment(p) else []
             elif p.is_dir():
-                subs += sorted(q for q in p.iterdir() if (q / "config.yaml").exists())
+                subs += sorted(q for q in p.iterdir() if is_experiment(q))
     if not subs:
         raise InputError(f"{root}: no experiment results here (no config.yaml in it or its folders)")
     return subs
