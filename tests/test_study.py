@@ -13,6 +13,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -249,3 +250,25 @@ def test_results_are_those_of_the_code_before_the_study_layer(tmp_path):
     assert res.returncode == 0, res.stderr
     diffs = _close(expected, json.loads(out.read_text()))
     assert not diffs, "\n".join(diffs[:20])
+
+
+# ---- parsed once ----------------------------------------------------------------------------------
+def test_tuning_problem_map_honours_its_function(tmp_path):
+    from auv_mj.experiment.config import load_config
+    from auv_mj.experiment.problem import TuningProblem, controller_from_vector
+
+    (cfg,) = load_config(write(tmp_path, TINY))
+    problem = TuningProblem.from_config(cfg)
+    space = problem.space
+    lo, hi = space.user_lower, space.user_upper
+    xs = [space.to_user(space.to_internal(lo + f * (hi - lo))) for f in (0.2, 0.5, 0.8)]
+    assert problem.map(lambda x: float(np.sum(x)), xs) == [float(np.sum(x)) for x in xs]
+    assert problem.n_episodes == 0  # another function: no episode of the problem ran
+    batch = problem.map(problem, xs)
+    assert problem.n_episodes == 3
+    single = [problem(x) for x in xs]  # one batch == one by one (to rounding: batched algebra)
+    assert np.allclose(batch, single, rtol=1e-9, atol=0.0)
+    x = list(xs[0])
+    x[-1] += 0.5  # the search space rounds the horizon; the decoder does not round it again
+    with pytest.raises(ValueError, match="horizon .* must be an integer"):
+        controller_from_vector(cfg.scenario, x)
