@@ -33,7 +33,10 @@ def _floats(text: str, n: int, what: str) -> list[float]:
 def _add_simulate(p: argparse.ArgumentParser) -> None:
     p.add_argument("--inputs", required=True, help="CSV with t,delta_r,delta_s,delta_bp,delta_bs,n_rpm")
     p.add_argument("--out", required=True, help="output CSV (one row per input row time)")
-    p.add_argument("--u0", type=float, default=1.8288, help="initial surge speed, m/s (1.8288)")
+    from auv_mj.vehicle.constants import DESIGN_SPEED  # light: numpy only
+
+    p.add_argument("--u0", type=float, default=DESIGN_SPEED,
+                   help=f"initial surge speed, m/s ({DESIGN_SPEED})")
     p.add_argument("--z0", type=float, default=20.0, help="initial depth, m (20)")
     p.add_argument("--dt", type=float, default=None, help="largest physics step, s (0.05)")
     p.add_argument("--current", default="0,0,0", help="ocean current VN,VE,VD in m/s (0,0,0)")
