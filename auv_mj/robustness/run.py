@@ -90,7 +90,7 @@ def execute_chunk(task: ChunkTask) -> list[dict[str, Any]]:
 
 
 def sample_record(study: str, controller: str, sample, ep, limit_rad: float,
-               wall: float = 0.0) -> dict[str, Any]:
+                  wall: float = 0.0) -> dict[str, Any]:
     """The numbers of one (controller, plant sample) episode (JSON-ready)."""
     sat = fin_saturation(ep, limit_rad)
     metrics = {p: {k: (None if ep.diverged else finite_or_none(v)) for k, v in m.items()}
@@ -134,8 +134,7 @@ class RobustnessStudy:
     def __init__(self, cfg: RobustnessConfig, root: Path):
         self.cfg, self.root = cfg, root
         self.chash = config_hash(json.loads(json.dumps(cfg.data)))
-        self.records: list[dict[str, Any]] = []
-        self.resume = False
+        self.records: list[dict[str, Any]] = []  # finished ones (resumed, then as they arrive)
 
     def prepare(self, resume: bool) -> None:
         files = list((self.root / "chunks").glob("*.json")) if (self.root / "chunks").exists() else []
