@@ -8,12 +8,13 @@ usage errors also exit with 2). Heavy modules are imported inside the handlers s
 from __future__ import annotations
 
 import argparse
-import json
 import math
+import re
 import sys
 from collections.abc import Callable, Sequence
 
 from auv_mj.errors import InputError
+from auv_mj.outputs import check_output_dir, check_output_file, json_text
 
 EXIT_INPUT = 2
 EXIT_DIVERGED = 3
@@ -27,18 +28,45 @@ def _floats(text: str, n: int, what: str) -> list[float]:
         raise InputError(f"{what}: {text!r} is not {n} comma-separated numbers") from None
     if len(values) != n:
         raise InputError(f"{what}: expected {n} comma-separated numbers, got {len(values)}")
+    if not all(math.isfinite(v) for v in values):
+        raise InputError(f"{what}: {text!r}: every value must be a finite number")
     return values
+
+
+def _finite(text: str) -> float:
+    """argparse type: a finite float (``nan``, ``inf`` are refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def _check_workers(workers: int | None) -> int | None:
+    """``--workers`` >= 1, capped at a multiple of the cores (:mod:`auv_mj.limits`) with a note."""
+    from auv_mj.limits import cap_workers
+
+    if workers is None:
+        return None
+    if workers < 1:
+        raise InputError(f"--workers must be >= 1, got {workers}")
+    capped, note = cap_workers(workers)
+    if note:
+        print(f"auv-mj: note: {note}", file=sys.stderr)
+    return capped
 
 
 # ---- simulate --------------------------------------------------------------------------------------
 def _add_simulate(p: argparse.ArgumentParser) -> None:
     p.add_argument("--inputs", required=True, help="CSV with t,delta_r,delta_s,delta_bp,delta_bs,n_rpm")
     p.add_argument("--out", required=True, help="output CSV (one row per input row time)")
-    p.add_argument("--u0", type=float, default=1.8288, help="initial surge speed, m/s (1.8288)")
-    p.add_argument("--z0", type=float, default=20.0, help="initial depth, m (20)")
-    p.add_argument("--dt", type=float, default=None, help="largest physics step, s (0.05)")
+    p.add_argument("--u0", type=_finite, default=1.8288, help="initial surge speed, m/s (1.8288)")
+    p.add_argument("--z0", type=_finite, default=20.0, help="initial depth, m (20)")
+    p.add_argument("--dt", type=_finite, default=None, help="largest physics step, s (0.05)")
     p.add_argument("--current", default="0,0,0", help="ocean current VN,VE,VD in m/s (0,0,0)")
-    p.add_argument("--rpm-limit", type=float, default=None, help="propeller limit, rpm (1500)")
+    p.add_argument("--rpm-limit", type=_finite, default=None, help="propeller limit, rpm (1500)")
 
 
 def _run_simulate(args: argparse.Namespace) -> int:
@@ -48,6 +76,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
 
     current = _floats(args.current, 3, "--current")
     params = with_rpm_limit(NPS_AUV_II, args.rpm_limit)
+    check_output_file(args.out, "--out", inputs=[args.inputs])
     t, commands = read_inputs(args.inputs)
     states, warnings = simulate_open_loop(
         t, commands, u0=args.u0, z0=args.z0, current_ned=current, params=params,
@@ -63,8 +92,8 @@ def _run_simulate(args: argparse.Namespace) -> int:
 # ---- linearize -------------------------------------------------------------------------------------
 def _add_linearize(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plane", required=True, choices=["steering", "diving"])
-    p.add_argument("--u0", type=float, required=True, help="surge speed, m/s")
-    p.add_argument("--ts", type=float, default=None, help="sample time for the ZOH Ad, Bd, s")
+    p.add_argument("--u0", type=_finite, required=True, help="surge speed, m/s")
+    p.add_argument("--ts", type=_finite, default=None, help="sample time for the ZOH Ad, Bd, s")
     p.add_argument("--method", choices=["analytic", "numeric"], default="analytic")
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
 
@@ -72,12 +101,15 @@ def _add_linearize(p: argparse.ArgumentParser) -> None:
 def _run_linearize(args: argparse.Namespace) -> int:
     from auv_mj.linear import linear_model
 
+    from auv_mj.limits import check_speed
+
     if not args.u0 > 0.0:
         raise InputError(f"--u0 must be positive, got {args.u0}")
+    check_speed(args.u0, "--u0")
     if args.ts is not None and not args.ts > 0.0:
         raise InputError(f"--ts must be positive, got {args.ts}")
     model = linear_model(args.plane, args.u0, method=args.method, ts=args.ts)
-    print(json.dumps(model.to_dict(), indent=None if args.json else 2))
+    print(json_text(model.to_dict(), indent=None if args.json else 2))
     return 0
 
 
@@ -93,9 +125,9 @@ def _add_evaluate(p: argparse.ArgumentParser) -> None:
     p.add_argument("--np", dest="horizon", help="horizon Np: 1 value, or 1 per loop")
     p.add_argument("--weights", default=None,
                    help="W1|W2|W3|w1,w2,w3,w4 for every loop (default W1 heading, W3 depth)")
-    p.add_argument("--u0", type=float, default=None, help="surge speed, m/s (scenario's default)")
-    p.add_argument("--duration", type=float, default=None, help="episode length, s")
-    p.add_argument("--rpm-limit", type=float, default=None,
+    p.add_argument("--u0", type=_finite, default=None, help="surge speed, m/s (scenario's default)")
+    p.add_argument("--duration", type=_finite, default=None, help="episode length, s")
+    p.add_argument("--rpm-limit", type=_finite, default=None,
                    help="propeller limit, rpm (default: the vehicle's 1500, raised with a notice "
                         "when the speed needs more)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -124,8 +156,12 @@ def _controller_from_args(args: argparse.Namespace, scenario):
         raise InputError(f"--q: the {scenario.name} scenario needs {sum(nx)} values ({names}), got {len(q)}")
     if r is not None and len(r) != len(planes):
         raise InputError(f"--r: the {scenario.name} scenario needs {len(planes)} value(s), got {len(r)}")
+    if h is not None and len(planes) == 1 and len(h) != 1:
+        raise InputError(f"--np: the {scenario.name} scenario has one loop: give 1 value, "
+                         f"got {len(h)}")
     if h is not None and len(h) not in (1, len(planes)):
-        raise InputError(f"--np: give 1 or {len(planes)} value(s), got {len(h)}")
+        raise InputError(f"--np: give 1 value (every loop) or {len(planes)} (one per loop), "
+                         f"got {len(h)}")
     gains, start = {}, 0
     for i, plane in enumerate(planes):
         base = BASELINE_GAINS[plane]
@@ -141,10 +177,16 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     import dataclasses
 
     from auv_mj.closedloop import PlantOptions, run_episode
+    from auv_mj.closedloop.health import implausible
     from auv_mj.closedloop.io import write_trajectory_csv
     from auv_mj.scenarios import preset
     from auv_mj.vehicle.constants import NPS_AUV_II
 
+    for path, flag in ((args.out, "--out"), (args.rrd, "--rrd")):
+        if path is not None:
+            check_output_file(path, flag)
+    if args.out is not None and args.rrd is not None and args.out == args.rrd:
+        raise InputError(f"--out and --rrd are the same file {args.out}")
     scenario = preset(args.scenario)
     if args.u0 is not None:
         if not args.u0 > 0:
@@ -178,18 +220,16 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         record_episodes(args.rrd, [ep], names=[f"{scenario.name}_{args.plant}"])
     summary = ep.summary()
     summary["speed"] = scenario.speed
+    summary["implausible"] = implausible(ep, plant, scenario.speed)
+    if summary["implausible"]:
+        print(f"auv-mj: warning: the run is physically implausible: {summary['implausible']} "
+              f"(the linear model means nothing there)", file=sys.stderr)
     summary["rpm_limit"] = plant.vehicle().rpm_limit if args.plant == "mujoco" else None
     if args.json:
-        print(json.dumps(summary, default=_json_default))
+        print(json_text(summary))
     else:
         _print_summary(summary)
     return 0
-
-
-def _json_default(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    raise TypeError(f"not JSON serialisable: {type(value)}")
 
 
 def _print_summary(summary: dict) -> None:
@@ -200,6 +240,8 @@ def _print_summary(summary: dict) -> None:
         label = f"  {plane}: " if plane else "  "
         print(label + "  ".join(f"{k} {v:.4g}" for k, v in m.items()))
     status = f"diverged ({summary['reason']})" if summary["diverged"] else "ok"
+    if summary.get("implausible"):
+        status = f"implausible ({summary['implausible']})"
     print(f"  fitness {summary['fitness']:.6g}  {status}")
 
 
@@ -212,7 +254,7 @@ def _run_baselines(args: argparse.Namespace) -> int:
     from auv_mj.report.baselines import comparison, markdown
 
     table = comparison()
-    print(json.dumps(table, default=_json_default) if args.json else markdown(table))
+    print(json_text(table) if args.json else markdown(table))
     return 0
 
 
@@ -239,15 +281,23 @@ def _run_run(args: argparse.Namespace) -> int:
     from auv_mj.experiment.runner import run_experiment
     from auv_mj.report.experiment import build_reports
 
+    from auv_mj.limits import check_size
+    from auv_mj.scheduler import check_scheduler
+
+    workers = _check_workers(args.workers)
+    if args.runs is not None:
+        if args.runs < 1:
+            raise InputError(f"--runs must be >= 1, got {args.runs}")
+        check_size("runs", args.runs, "--runs")
     configs = load_config(args.config, args.variant)
-    out = Path(args.out) if args.out else Path("results") / Path(args.config).stem
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers must be >= 1, got {args.workers}")
+    out = Path(args.out) if args.out is not None else Path("results") / Path(args.config).stem
+    check_output_dir(out if args.out is None else args.out, "--out")
+    check_scheduler(args.scheduler, args.backend)
     multi = len(configs) > 1 or "/" in configs[0].name
     for cfg in configs:
         target = out / cfg.name.split("/", 1)[1] if multi else out
         print(f"auv-mj: {cfg.name} -> {target}", file=sys.stderr)
-        run_experiment(cfg, target, workers=args.workers, backend=args.backend,
+        run_experiment(cfg, target, workers=workers, backend=args.backend,
                        scheduler=args.scheduler, resume=args.resume, runs=args.runs,
                        progress=False if args.no_progress else None)
     build_reports(out)
@@ -299,10 +349,13 @@ def _add_robustness(p: argparse.ArgumentParser) -> None:
 
 def _run_robustness(args: argparse.Namespace) -> int:
     from auv_mj.robustness import run_robustness
+    from auv_mj.scheduler import check_scheduler
 
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers must be >= 1, got {args.workers}")
-    out = run_robustness(args.config, args.out, workers=args.workers, backend=args.backend,
+    workers = _check_workers(args.workers)
+    if args.out is not None:
+        check_output_dir(args.out, "--out")
+    check_scheduler(args.scheduler, args.backend)
+    out = run_robustness(args.config, args.out, workers=workers, backend=args.backend,
                          scheduler=args.scheduler, progress=False if args.no_progress else None,
                          resume=args.resume)
     print(f"auv-mj: results in {out}", file=sys.stderr)
@@ -352,10 +405,39 @@ COMMANDS: list[Command] = [
 ]
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (and exit code 2) like every other."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+#: A value that starts with a minus sign and a digit, a dot, ``inf`` or ``nan``: ``-1,1,1``.
+_NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--q -1,1,1`` -> ``--q=-1,1,1`` (argparse would take ``-1,1,1`` for an option)."""
+    out: list[str] = []
+    items = list(argv)
+    i = 0
+    while i < len(items):
+        tok = items[i]
+        if (tok.startswith("--") and "=" not in tok and i + 1 < len(items)
+                and _NEGATIVE_VALUE.match(items[i + 1])):
+            out.append(f"{tok}={items[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="auv-mj", description="MuJoCo testbed for MPC tuning of the NPS AUV II.")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=_Parser)
     for summary, add, run in COMMANDS:
         name, _, text = summary.partition(": ")
         p = sub.add_parser(name, help=text, description=text)
@@ -365,7 +447,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     try:
         return args.handler(args)
     except InputError as exc:

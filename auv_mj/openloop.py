@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -16,7 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from auv_mj.errors import InputError
+from auv_mj.limits import check_size, check_speed
 from auv_mj.plant.mujoco_plant import DEFAULT_TIMESTEP, STATE_COLUMNS, MujocoPlant, trim_state
+from auv_mj.textio import read_text
 from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
 
 INPUT_COLUMNS = ("t", "delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
@@ -31,11 +34,7 @@ def read_inputs(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     a value that is not a finite number, times not strictly increasing.
     """
     path = Path(path)
-    try:
-        with path.open(newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+    rows = list(csv.reader(io.StringIO(read_text(path), newline="")))
     rows = [r for r in rows if any(cell.strip() for cell in r)]
     if not rows:
         raise InputError(f"{path}: the file is empty")
@@ -45,11 +44,12 @@ def read_inputs(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(f"{path}: missing column(s) {', '.join(missing)}; expected {','.join(INPUT_COLUMNS)}")
     if len(rows) < 2:
         raise InputError(f"{path}: no data rows after the header")
+    check_size("input_rows", len(rows) - 1, f"{path}: data rows")
     cols = [header.index(c) for c in INPUT_COLUMNS]
     data = np.empty((len(rows) - 1, len(INPUT_COLUMNS)))
     for i, row in enumerate(rows[1:]):
         line = i + 2
-        if len(row) < len(header):
+        if len(row) < len(header) or any(cell.strip() for cell in row[len(header):]):
             raise InputError(f"{path}: line {line}: {len(row)} fields, the header has {len(header)}")
         for j, c in enumerate(cols):
             text = row[c].strip()
@@ -94,6 +94,10 @@ def simulate_open_loop(t: np.ndarray, commands: np.ndarray, *, u0: float = DESIG
         raise InputError(f"--dt must be positive, got {max_step}")
     if not u0 > 0.0:
         raise InputError(f"--u0 must be positive, got {u0}")
+    check_speed(u0, "--u0")
+    spans = np.diff(np.asarray(t, dtype=float))
+    check_size("physics_steps", int(np.maximum(1, np.ceil(spans / max_step - 1e-9)).sum()),
+               f"--dt {max_step:g} s over {float(t[-1] - t[0]):g} s: physics steps")
     rpm0 = params.rpm_for_speed(u0)
     if rpm0 > params.rpm_limit:
         raise InputError(f"u0 = {u0} m/s needs {rpm0:.1f} rpm, above the propeller limit "

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from auv_mj.errors import InputError
+from auv_mj.limits import check_size, check_speed
 
 PAPER_SPEED = 5.0  # m/s
 DESIGN_SPEED = 1.8288  # m/s (6 ft/s)
@@ -156,6 +157,10 @@ class Scenario:
                 raise InputError(f"scenario {self.name!r}: {key} must be a positive number, got {value!r}")
         if self.n_steps < 2:
             raise InputError(f"scenario {self.name!r}: duration must span at least two samples")
+        check_speed(self.speed, f"scenario {self.name!r}")
+        check_size("control_steps", self.n_steps,
+                   f"scenario {self.name!r}: control steps (duration {self.duration:g} s / "
+                   f"ts {self.ts:g} s)")
 
     @property
     def n_steps(self) -> int:

@@ -43,7 +43,6 @@ from __future__ import annotations
 import argparse
 import cProfile
 import io
-import json
 import pstats
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -70,6 +69,7 @@ from auv_mj.bench.run import GOALS, run_bench
 from auv_mj.bench.run import machine_info as machine_info
 from auv_mj.bench.run import versions as versions
 from auv_mj.closedloop import baseline_controller, run_episodes
+from auv_mj.outputs import json_text
 
 __all__ = ["GOALS", "BenchConfig", "format_table", "main", "run_bench", "sample_population"]
 
@@ -124,7 +124,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     out = run_bench(quick=args.quick, quiet=args.quiet)
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     else:
         print(format_table(out))
     return 0

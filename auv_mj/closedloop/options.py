@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from auv_mj.errors import InputError
+from auv_mj.limits import check_size
 from auv_mj.metrics import WEIGHTS, Weights, parse_weights
 from auv_mj.scenarios import PLANES, Scenario
 from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
@@ -61,8 +62,8 @@ def make_gains(plane: str, q: Sequence[float] | float, r: Sequence[float] | floa
                where: str = "gains") -> LoopGains:
     """Validated :class:`LoopGains` for ``plane``: len(q) = number of states, q, r > 0, Np >= 1."""
     nx = len(PLANES[plane].states)
-    q_list = list(np.atleast_1d(np.asarray(q, dtype=float)))
-    r_list = list(np.atleast_1d(np.asarray(r, dtype=float)))
+    q_list = np.atleast_1d(np.asarray(q, dtype=float)).tolist()  # floats, not np.float64 reprs
+    r_list = np.atleast_1d(np.asarray(r, dtype=float)).tolist()
     if len(q_list) != nx:
         raise InputError(f"{where}: the {plane} loop has {nx} states "
                          f"({', '.join(PLANES[plane].states)}), so Q needs {nx} entries, got {len(q_list)}")
@@ -74,6 +75,7 @@ def make_gains(plane: str, q: Sequence[float] | float, r: Sequence[float] | floa
     h = float(horizon)
     if not (math.isfinite(h) and h == int(h) and h >= 1):
         raise InputError(f"{where}: the horizon Np must be an integer >= 1, got {horizon!r}")
+    check_size("horizon", h, f"{where}: the horizon Np")
     return LoopGains(tuple(float(v) for v in q_list), tuple(float(v) for v in r_list), int(h))
 
 

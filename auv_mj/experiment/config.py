@@ -130,7 +130,7 @@ def build_config(data: Mapping[str, Any], file: str, variant: str | None = None)
         search=_search(m["search"], at.key(m, "search"), scenario),
         algorithms=_algorithms(m["algorithms"], at.key(m, "algorithms")),
         budget=_budget(m["budget"], at.key(m, "budget")),
-        runs=integer(m["runs"], at.key(m, "runs"), minimum=1),
+        runs=integer(m["runs"], at.key(m, "runs"), minimum=1, limit="runs"),
         seed=integer(m["seed"], at.key(m, "seed"), minimum=0),
         outputs=_outputs(m.get("outputs"), at.key(m, "outputs")),
         robust=_robust(m.get("robust"), at.key(m, "robust")),
@@ -155,6 +155,8 @@ def load_config(path: str | Path, variants: Sequence[str] | None = None) -> list
             raise InputError(f"{path}: has no variants, but --variant was given")
         return [build_config(base, str(path))]
     vm = mapping(var, at.key(m, "variants"), set(var) if isinstance(var, Mapping) else set())
+    if not vm:
+        raise at.key(m, "variants").error("names no variant; give at least one or drop the key")
     names = list(vm)
     if variants:
         unknown = [v for v in variants if v not in vm]

@@ -12,6 +12,7 @@ from typing import Any
 
 from auv_mj.errors import InputError
 from auv_mj.experiment.yamlio import LocatedDict
+from auv_mj.limits import size_error
 
 
 class At:
@@ -56,12 +57,33 @@ def number(value: Any, at: At, *, positive: bool = False, minimum: float | None 
     return float(value)
 
 
-def integer(value: Any, at: At, *, minimum: int | None = None) -> int:
+def integer(value: Any, at: At, *, minimum: int | None = None, limit: str | None = None) -> int:
+    """An integer (an integer-valued float such as ``1.0e8`` counts), at least ``minimum`` and
+    within the size limit named ``limit`` (:data:`auv_mj.limits.LIMITS`)."""
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        value = int(value)
+    if isinstance(value, str):
+        num = _numeric_text(value)
+        if num is not None and limit is not None and size_error(limit, num):
+            raise at.error(size_error(limit, num))
+        if num is not None:
+            raise at.error(f"must be an integer, got the text {value!r} (YAML reads 1e8 as text: "
+                           f"write {num:.0f} or 1.0e+8)")
     if isinstance(value, bool) or not isinstance(value, int):
         raise at.error(f"must be an integer, got {value!r}")
     if minimum is not None and value < minimum:
         raise at.error(f"must be >= {minimum}, got {value}")
+    if limit is not None and size_error(limit, value):
+        raise at.error(size_error(limit, value))
     return int(value)
+
+
+def _numeric_text(text: str) -> float | None:
+    try:
+        num = float(text)
+    except ValueError:
+        return None
+    return num if math.isfinite(num) else None
 
 
 def boolean(value: Any, at: At) -> bool:

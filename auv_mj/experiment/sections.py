@@ -15,8 +15,10 @@ from types import MappingProxyType
 from typing import Any
 
 from auv_mj.closedloop.options import MPCOptions, PlantOptions, resolve_weights
+from auv_mj.control.osqp_settings import osqp_setting_error
 from auv_mj.errors import InputError
 from auv_mj.experiment.schema import At, boolean, integer, interval, mapping, number, string
+from auv_mj.limits import size_error
 from auv_mj.metrics import Weights
 from auv_mj.optim import METHODS
 from auv_mj.scenarios import PLANES, Scenario, scenario_from_dict
@@ -136,7 +138,12 @@ def mpc_section(value: Any, at: At) -> MPCOptions:
         if key in m:
             kw[key] = boolean(m[key], at.key(m, key))
     if "osqp" in m:
-        kw["osqp"] = dict(mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {})))
+        om = mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {}))
+        for key, val in om.items():
+            problem = osqp_setting_error(key, val)
+            if problem:
+                raise at.key(m, "osqp").key(om, key).error(problem)
+        kw["osqp"] = dict(om)
     if "state_bounds" in m:
         sb = mapping(m["state_bounds"], at.key(m, "state_bounds"), set(PLANES))
         bounds = {}
@@ -149,7 +156,11 @@ def mpc_section(value: Any, at: At) -> MPCOptions:
                 vals = bm[key]
                 if not isinstance(vals, list) or len(vals) != n:
                     raise a.key(bm, key).error(f"needs {n} values (use .inf for none)")
-                out.extend(float(v) for v in vals)
+                for v in vals:
+                    if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
+                        raise a.key(bm, key).error(f"values must be numbers (.inf for none), "
+                                                   f"got {v!r}")
+                    out.append(float(v))
             bounds[plane] = (tuple(lo), tuple(hi))
         kw["state_bounds"] = MappingProxyType(bounds)
     return MPCOptions(**kw)
@@ -184,6 +195,8 @@ def _search(value: Any, at: At, scenario: Scenario) -> SearchSpec:
         h = interval(merged["horizon"], pa.key(given, "horizon"), integers=True)
         if h[0] < 1:
             raise pa.key(given, "horizon").error("the horizon must be >= 1")
+        if size_error("horizon", h[1]):
+            raise pa.key(given, "horizon").error(size_error("horizon", h[1]))
         for kind, ivs in (("q", q), ("r", r)):
             if coords[kind] == "log" and any(lo <= 0 for lo, _ in ivs):
                 raise pa.key(given, kind).error("log coordinates need positive lower bounds")
@@ -217,14 +230,20 @@ def _algorithms(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
 
 def _budget(value: Any, at: At) -> Budget:
     m = mapping(value, at, {"pop_size", "iterations", "evaluations"})
-    pop = integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2)
+    pop = integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2, limit="pop_size")
     it = m.get("iterations")
     ev = m.get("evaluations")
     if (it is None) == (ev is None):
         raise at.error("give exactly one of 'iterations' and 'evaluations'")
+    evaluations = None if ev is None else integer(ev, at.key(m, "evaluations"), minimum=1,
+                                                  limit="evaluations")
+    if evaluations is not None and evaluations < pop:
+        raise at.key(m, "evaluations").error(
+            f"{evaluations} evaluations do not cover one population of {pop} (pop_size)")
     return Budget(pop,
-                  None if it is None else integer(it, at.key(m, "iterations"), minimum=1),
-                  None if ev is None else integer(ev, at.key(m, "evaluations"), minimum=1))
+                  None if it is None else integer(it, at.key(m, "iterations"), minimum=1,
+                                                  limit="iterations"),
+                  evaluations)
 
 
 def _outputs(value: Any, at: At) -> Outputs:

@@ -26,6 +26,7 @@ from typing import Any
 
 from auv_mj.errors import InputError
 from auv_mj.experiment.yamlio import dump_yaml
+from auv_mj.textio import NUMBER_OR_NULL, check_shape, read_json
 
 
 def json_default(value: Any) -> Any:
@@ -79,6 +80,22 @@ def write_text_atomic(path: Path, text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+#: The keys (and JSON types) of a run record that the report reads.
+RUN_RECORD_SHAPE = {"algorithm": (str,), "run": (int,), "nfev": (int,),
+                    "best_fitness": NUMBER_OR_NULL, "history": (list,)}
+HISTORY_ENTRY_SHAPE = {"nit": (int,), "nfev_so_far": (int,), "best_so_far": NUMBER_OR_NULL}
+
+
+def check_run_record(record: Any, where: str) -> dict[str, Any]:
+    """``record`` if it has the shape of a run record (else :class:`InputError` naming ``where``)."""
+    check_shape(record, RUN_RECORD_SHAPE, where)
+    if not record["history"]:
+        raise InputError(f"{where}: history is empty")
+    for i, entry in enumerate(record["history"]):
+        check_shape(entry, HISTORY_ENTRY_SHAPE, f"{where}: history[{i}]")
+    return record
 
 
 def config_hash(resolved: dict[str, Any]) -> str:
@@ -143,10 +160,7 @@ class ResultStore:
         """Every finished run record, sorted by (algorithm, run)."""
         out = []
         for path in sorted(self.runs_dir.glob("*/run_*.json")) if self.runs_dir.exists() else []:
-            try:
-                out.append(json.loads(path.read_text()))
-            except json.JSONDecodeError as exc:
-                raise InputError(f"{path}: not a valid run file ({exc})") from None
+            out.append(check_run_record(read_json(path), str(path)))
         return sorted(out, key=lambda r: (r["algorithm"], r["run"]))
 
     def write_json(self, name: str, data: Any) -> Path:

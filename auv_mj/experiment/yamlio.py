@@ -13,6 +13,7 @@ from typing import Any
 import yaml
 
 from auv_mj.errors import InputError
+from auv_mj.textio import read_text
 
 
 class LocatedDict(dict):
@@ -60,10 +61,7 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _constru
 def load_yaml(path: str | Path) -> Any:
     """Load a YAML file safely; raise :class:`InputError` for unreadable or malformed files."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+    text = read_text(path)  # UTF-8 with or without BOM, UTF-16 with BOM; else one line
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader derives from SafeLoader
     except _KeyError as exc:

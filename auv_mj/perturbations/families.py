@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from auv_mj.errors import InputError
+from auv_mj.limits import check_size
 from auv_mj.scenarios import PLANES
 
 #: Default standard deviations of the feedback noise (SI: m/s, rad/s, rad, m), per plane and state:
@@ -99,6 +100,8 @@ def _num(value: Any, where: str) -> float:
 
 
 def _int(value: Any, where: str, minimum: int) -> int:
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        value = int(value)  # 1.0e4 is an integer
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise InputError(f"{where}: must be an integer >= {minimum}, got {value!r}")
     return int(value)
@@ -143,6 +146,7 @@ def parse_family(data: Any, where: str = "family", *, member: bool = False) -> F
         if "samples" not in data:
             raise InputError(f"{where}: missing key 'samples' (the number of perturbed plants)")
         samples = _int(data["samples"], f"{where}.samples", 1)
+        check_size("samples", samples, f"{where}.samples")
     options = _family_options(family, data, where)
     members: tuple[FamilySpec, ...] = ()
     spread = 0.0

@@ -24,14 +24,14 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from auv_mj.closedloop import Controller, EpisodeResult, baseline_controller, run_episodes
 from auv_mj.errors import InputError
 from auv_mj.experiment.config import ExperimentConfig, build_config
 from auv_mj.experiment.store import ResultStore, write_text_atomic
+from auv_mj.experiment.yamlio import load_yaml
 from auv_mj.report import stats
 from auv_mj.report.claims import claims_overview, experiment_claims, render_claims
+from auv_mj.report.folder import read_baseline, read_timing
 
 REFERENCE = "ibka"
 
@@ -40,7 +40,7 @@ def load_experiment_config(root: Path) -> ExperimentConfig:
     path = root / "config.yaml"
     if not path.exists():
         raise InputError(f"{root}: not an experiment folder (no config.yaml)")
-    return build_config(yaml.safe_load(path.read_text()), str(path))
+    return build_config(load_yaml(path), str(path))
 
 
 def _fmt(v: Any, digits: int = 4) -> str:
@@ -234,13 +234,13 @@ def build_report(root: str | Path, cfg: ExperimentConfig | None = None) -> dict[
     runs = store.load_runs()
     if not runs:
         raise InputError(f"{root}: no finished runs to report")
-    baseline = store.read_json("baseline.json")
+    baseline = read_baseline(root)
     summary = summarize(runs, baseline)
     summary["experiment"] = cfg.name
     summary["plant"] = cfg.plant.kind
     summary["speed"] = cfg.scenario.speed
     summary["scenario"] = cfg.scenario.name
-    timing = store.read_json("timing.json")
+    timing = read_timing(root)
     if timing:
         summary["wall_time_s"] = sum(s["wall_time_s"] for s in timing["sessions"])
     for key, name, title in (("equal_iterations", "results", "Best of runs and statistics "

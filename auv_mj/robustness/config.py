@@ -377,7 +377,8 @@ def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | N
         raise ca.error("no conditions: enable linear or nominal, or give families")
     out = mapping(m.get("outputs") or {}, at.key(m, "outputs"), OUTPUT_KEYS)
     oa = at.key(m, "outputs")
-    chunk = integer(m.get("chunk_size", 8), at.key(m, "chunk_size"), minimum=1)
+    chunk = integer(m.get("chunk_size", 8), at.key(m, "chunk_size"), minimum=1,
+                    limit="chunk_size")
     seed = integer(m.get("seed", 0), at.key(m, "seed"), minimum=0)
     resolved = {
         "name": name, "description": string(m.get("description", ""), at.key(m, "description")),
