@@ -44,6 +44,21 @@ def _finite(text: str) -> float:
     return value
 
 
+def _count(text: str) -> int:
+    """argparse type: an integer; an integer-valued float such as ``1e3`` counts."""
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not (math.isfinite(value) and value.is_integer()):
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer")
+    return int(value)
+
+
 def _check_workers(workers: int | None) -> int | None:
     """``--workers`` >= 1, capped at a multiple of the cores (:mod:`auv_mj.limits`) with a note."""
     from auv_mj.limits import cap_workers
@@ -155,7 +170,8 @@ def _controller_from_args(args: argparse.Namespace, scenario):
         names = " + ".join(f"{n} ({p})" for n, p in zip(nx, planes))
         raise InputError(f"--q: the {scenario.name} scenario needs {sum(nx)} values ({names}), got {len(q)}")
     if r is not None and len(r) != len(planes):
-        raise InputError(f"--r: the {scenario.name} scenario needs {len(planes)} value(s), got {len(r)}")
+        raise InputError(f"--r: the {scenario.name} scenario needs {len(planes)} "
+                         f"value{'s' if len(planes) > 1 else ''} (one per loop), got {len(r)}")
     if h is not None and len(planes) == 1 and len(h) != 1:
         raise InputError(f"--np: the {scenario.name} scenario has one loop: give 1 value, "
                          f"got {len(h)}")
@@ -262,13 +278,13 @@ def _run_baselines(args: argparse.Namespace) -> int:
 def _add_run(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help="experiment config (YAML), e.g. experiments/quick.yaml")
     p.add_argument("--out", default=None, help="results folder (default results/<config name>)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--workers", type=_count, default=None, help="worker processes (default: all cores)")
     p.add_argument("--backend", choices=["local", "dask", "serial"], default="local",
                    help="local process pool (default), a Dask cluster, or in-process")
     p.add_argument("--scheduler", default=None,
                    help="Dask scheduler address (with --backend dask; none: start a local cluster)")
     p.add_argument("--resume", action="store_true", help="finish the runs missing in --out")
-    p.add_argument("--runs", type=int, default=None, help="number of runs (overrides the config)")
+    p.add_argument("--runs", type=_count, default=None, help="number of runs (overrides the config)")
     p.add_argument("--variant", action="append", default=None,
                    help="run only this variant of the config (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -340,7 +356,7 @@ def _run_view(args: argparse.Namespace) -> int:
 def _add_robustness(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help="robustness study config (YAML), e.g. experiments/robustness_quick.yaml")
     p.add_argument("--out", default=None, help="results folder (default results/<config name>)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--workers", type=_count, default=None, help="worker processes (default: all cores)")
     p.add_argument("--backend", choices=["local", "dask", "serial"], default="local")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (with --backend dask)")
     p.add_argument("--resume", action="store_true", help="finish the chunks missing in --out")

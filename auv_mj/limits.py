@@ -35,16 +35,18 @@ class Limit:
 LIMITS: Mapping[str, Limit] = MappingProxyType({lim.name: lim for lim in (
     Limit("runs", 10_000,
           "independent runs per algorithm; every run is planned (and written) as its own task"),
-    Limit("pop_size", 1_000,
+    Limit("pop_size", 500,
           "a population is one batch of episodes: memory grows as pop_size x control steps"),
     Limit("iterations", 100_000, "optimiser iterations per run"),
     Limit("evaluations", 10_000_000, "episodes per run"),
-    Limit("horizon", 500,
-          "MPC horizon Np (samples): the condensed QP is dense, Np x Np per step"),
-    Limit("control_steps", 100_000,
-          "control samples of one episode (duration / ts): a population stores every step"),
+    Limit("horizon", 200,
+          "MPC horizon Np (samples): each controller of a population holds dense prediction "
+          "matrices of (4 Np) x Np"),
+    Limit("control_steps", 20_000,
+          "control samples of one episode (duration / ts; 2000 s at the protocol's ts = 0.1 s): "
+          "a batch stores every step"),
     Limit("samples", 100_000, "perturbed plants of one robustness family"),
-    Limit("chunk_size", 10_000, "episodes of one robustness chunk (one batch)"),
+    Limit("chunk_size", 500, "episodes of one robustness chunk (one batch, as pop_size)"),
     Limit("input_rows", 1_000_000, "rows of a `simulate` command table"),
     Limit("physics_steps", 100_000_000, "physics steps of one `simulate` run (span / --dt)"),
 )})

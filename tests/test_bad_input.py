@@ -93,9 +93,9 @@ def tiny(tmp_path: Path, **replace: str) -> Path:
     ("iterations: 1", "iterations: 10000000", "iterations: 10000000 is above the limit"),
     ("iterations: 1", "evaluations: 100000000000", "evaluations: 100000000000 is above"),
     ("coords: log", "coords: log\n  bounds: {steering: {horizon: [5, 100000]}}",
-     "horizon: 100000 is above the limit 500"),
+     "horizon: 100000 is above the limit 200"),
     ("duration: 6", "duration: 1e9", "must be a number"),
-    ("duration: 6", "duration: 1.0e+9", "10000000000 is above the limit 100000"),
+    ("duration: 6", "duration: 1.0e+9", "10000000000 is above the limit 20000"),
     ("{preset: heading_design, duration: 6}", "{preset: heading_design, speed: 1.0e+6}",
      "speed 1000000 m/s is outside the range"),
 ])
@@ -112,8 +112,8 @@ def test_an_integer_valued_float_is_an_integer(tmp_path):
 
 
 @pytest.mark.parametrize("argv, match", [
-    (["evaluate", "--scenario", "heading_design", "--np", "100000"], "above the limit 500"),
-    (["evaluate", "--scenario", "heading_design", "--duration", "1e9"], "above the limit 100000"),
+    (["evaluate", "--scenario", "heading_design", "--np", "100000"], "above the limit 200"),
+    (["evaluate", "--scenario", "heading_design", "--duration", "1e9"], "above the limit 20000"),
     (["evaluate", "--scenario", "heading_design", "--u0", "1e6"], "outside the range"),
     (["linearize", "--plane", "steering", "--u0", "1e6", "--json"], "outside the range"),
     (["run", QUICK, "--runs", "1000000000000"], "above the limit 10000"),
@@ -368,3 +368,39 @@ def test_a_physically_absurd_linear_run_is_not_reported_as_ok(capsys):
 def test_input_error_is_the_one_error_type(tmp_path):
     with pytest.raises(InputError):
         load_config(tiny(tmp_path, **{"runs: 2": "runs: -1"}))
+
+
+def test_the_readme_lists_the_limits():
+    assert limits.markdown_table() in (ROOT / "README.md").read_text()
+
+
+def test_a_real_scheduler_passes_the_probe():
+    from distributed import LocalCluster
+
+    cluster = LocalCluster(n_workers=0, processes=False, dashboard_address=None,
+                           scheduler_port=0, protocol="tcp")
+    try:
+        scheduler.check_scheduler(cluster.scheduler_address, "dask", timeout=5.0)
+        scheduler.check_scheduler(cluster.scheduler_address.removeprefix("tcp://"), "dask",
+                                  timeout=5.0)
+    finally:
+        cluster.close()
+
+
+def test_simulate_physics_steps_are_bounded(tmp_path, capsys):
+    refused(["simulate", "--inputs", str(INPUTS), "--out", str(tmp_path / "o.csv"), "--dt", "1e-9"],
+            capsys, tmp_path, "physics steps")
+
+
+def test_many_workers_get_a_note_and_a_float_count_is_an_integer(tmp_path, capsys):
+    cfg = tiny(tmp_path, **{"runs: 2": "runs: 0"})
+    assert main(["run", str(cfg), "--workers", "1e4", "--runs", "2.0"]) == 2
+    err = capsys.readouterr().err
+    assert "auv-mj: note: --workers 10000 capped at" in err and "runs: must be >= 1" in err
+
+
+def test_the_installed_command_answers_with_one_line(tmp_path, cli):
+    for args in (["evaluate", "--scenario", "heading_design", "--z0", "1"],  # argparse's own
+                 ["evaluate", "--scenario", "heading_design", "--out", ""]):
+        res = cli(*args)
+        assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr

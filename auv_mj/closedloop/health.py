@@ -2,9 +2,9 @@
 
 The MuJoCo plant stops a run as diverged when the pitch exceeds ``max_pitch_deg`` or the speed a
 sane bound (10 x surge speed + 10 m/s, see :mod:`auv_mj.closedloop.adapters`). The linear plant is
-the paper's setting, and a tuner on it must see exactly the paper's fitness: the protocol's search
-boxes hold controllers that drive the linear depth model at 5 m/s beyond 400 deg of pitch (29 of
-400 random candidates), so stopping those runs would change every tuned result. Instead the same
+the paper's setting, and a tuner on it must see exactly the paper's fitness: the protocol's depth
+search box holds controllers that drive the linear model at 5 m/s far beyond 80 deg of pitch, so
+stopping those runs would change the tuned results of the protocol. Instead the same
 bounds give a *warning* (:func:`implausible`): ``auv-mj evaluate`` reports such a run as
 "implausible" rather than "ok", with the first time and the bound that was crossed, and its JSON
 carries the warning; the fitness is unchanged.
