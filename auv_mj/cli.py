@@ -114,9 +114,8 @@ def _add_linearize(p: argparse.ArgumentParser) -> None:
 
 
 def _run_linearize(args: argparse.Namespace) -> int:
-    from auv_mj.linear import linear_model
-
     from auv_mj.limits import check_speed
+    from auv_mj.linear import linear_model
 
     if not args.u0 > 0.0:
         raise InputError(f"--u0 must be positive, got {args.u0}")
@@ -295,9 +294,8 @@ def _run_run(args: argparse.Namespace) -> int:
 
     from auv_mj.experiment.config import load_config
     from auv_mj.experiment.runner import run_experiment
-    from auv_mj.report.experiment import build_reports
-
     from auv_mj.limits import check_size
+    from auv_mj.report.experiment import build_reports
     from auv_mj.scheduler import check_scheduler
 
     workers = _check_workers(args.workers)
