@@ -378,7 +378,7 @@ def test_a_real_scheduler_passes_the_probe():
     from distributed import LocalCluster
 
     cluster = LocalCluster(n_workers=0, processes=False, dashboard_address=None,
-                           scheduler_port=0, protocol="tcp")
+                           scheduler_port=0, protocol="tcp", host="127.0.0.1")  # loopback only
     try:
         scheduler.check_scheduler(cluster.scheduler_address, "dask", timeout=5.0)
         scheduler.check_scheduler(cluster.scheduler_address.removeprefix("tcp://"), "dask",

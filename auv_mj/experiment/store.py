@@ -170,7 +170,7 @@ class ResultStore:
 
     def read_json(self, name: str) -> Any:
         path = self.root / name
-        return json.loads(path.read_text()) if path.exists() else None
+        return read_json(path, kind=object) if path.exists() else None  # damaged: one line
 
     def labels(self) -> Iterable[str]:
         return sorted(p.name for p in self.runs_dir.iterdir() if p.is_dir()) if self.runs_dir.exists() else []
