@@ -404,3 +404,33 @@ def test_the_installed_command_answers_with_one_line(tmp_path, cli):
                  ["evaluate", "--scenario", "heading_design", "--out", ""]):
         res = cli(*args)
         assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+
+
+def test_why_implausible_is_a_warning_the_protocol_box_holds_such_controllers():
+    """Random controllers of the protocol's depth search box drive the linear plant beyond the
+    MuJoCo pitch bound without diverging: stopping them would change the tuned results."""
+    import math
+
+    import numpy as np
+
+    from auv_mj.closedloop import PlantOptions, run_episodes
+    from auv_mj.closedloop.health import implausible
+    from auv_mj.closedloop.options import Controller, make_gains
+    from auv_mj.experiment.sections import DEFAULT_BOUNDS
+    from auv_mj.scenarios import preset
+
+    rng = np.random.default_rng(3)
+    box = DEFAULT_BOUNDS["diving"]
+
+    def draw(lo, hi):
+        return math.exp(rng.uniform(math.log(lo), math.log(hi)))
+
+    controllers = [Controller({"diving": make_gains(
+        "diving", [draw(*iv) for iv in box["q"]], [draw(*iv) for iv in box["r"]],
+        int(rng.integers(box["horizon"][0], box["horizon"][1] + 1)))}) for _ in range(60)]
+    sc, plant = preset("depth_design"), PlantOptions(kind="linear")
+    episodes = run_episodes(sc, controllers, plant=plant, weights="W3")
+    flagged = [ep for ep in episodes if implausible(ep, plant, sc.speed)]
+    assert flagged and not any(ep.diverged for ep in episodes)
+    for ep in flagged:
+        assert np.nanmax(np.abs(ep.loops["diving"].states[:, 2])) > math.radians(80)
