@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import cProfile
 import io
-import json
 import pstats
 from collections.abc import Callable
 from typing import Any
@@ -69,6 +68,7 @@ from auv_mj.bench.run import GOALS, run_bench
 from auv_mj.bench.run import machine_info as machine_info
 from auv_mj.bench.run import versions as versions
 from auv_mj.closedloop import baseline_controller, run_episodes
+from auv_mj.outputs import json_text
 
 __all__ = ["GOALS", "PROFILE_TARGETS", "BenchConfig", "format_table", "run", "run_bench",
            "sample_population"]
@@ -113,7 +113,7 @@ def run(*, json_output: bool = False, quick: bool = False, quiet: bool = False,
         return 0
     out = run_bench(quick=quick, quiet=quiet)
     if json_output:
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     else:
         print(format_table(out))
     return 0

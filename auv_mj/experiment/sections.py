@@ -14,6 +14,7 @@ from types import MappingProxyType
 from typing import Any
 
 from auv_mj.errors import InputError
+from auv_mj.limits import size_error
 from auv_mj.optim import METHODS
 from auv_mj.scenarios import PLANES, Scenario
 from auv_mj.study.schema import At, boolean, integer, interval, mapping, safe_name, string
@@ -98,6 +99,8 @@ def search_section(value: Any, at: At, scenario: Scenario) -> SearchSpec:
         h = interval(merged["horizon"], pa.key(given, "horizon"), integers=True)
         if h[0] < 1:
             raise pa.key(given, "horizon").error("the horizon must be >= 1")
+        if size_error("horizon", h[1]):
+            raise pa.key(given, "horizon").error(size_error("horizon", h[1]))
         for kind, ivs in (("q", q), ("r", r)):
             if coords[kind] == "log" and any(lo <= 0 for lo, _ in ivs):
                 raise pa.key(given, kind).error("log coordinates need positive lower bounds")
@@ -131,14 +134,20 @@ def algorithms_section(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
 
 def budget_section(value: Any, at: At) -> Budget:
     m = mapping(value, at, {"pop_size", "iterations", "evaluations"})
-    pop = integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2)
+    pop = integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2, limit="pop_size")
     it = m.get("iterations")
     ev = m.get("evaluations")
     if (it is None) == (ev is None):
         raise at.error("give exactly one of 'iterations' and 'evaluations'")
+    evaluations = None if ev is None else integer(ev, at.key(m, "evaluations"), minimum=1,
+                                                  limit="evaluations")
+    if evaluations is not None and evaluations < pop:
+        raise at.key(m, "evaluations").error(
+            f"{evaluations} evaluations do not cover one population of {pop} (pop_size)")
     return Budget(pop,
-                  None if it is None else integer(it, at.key(m, "iterations"), minimum=1),
-                  None if ev is None else integer(ev, at.key(m, "evaluations"), minimum=1))
+                  None if it is None else integer(it, at.key(m, "iterations"), minimum=1,
+                                                  limit="iterations"),
+                  evaluations)
 
 
 def outputs_section(value: Any, at: At) -> Outputs:

@@ -2,28 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
-
-def jsonable(v: Any) -> Any:
-    """Nested numpy/python values as JSON-serialisable python; non-finite floats -> None."""
-    if isinstance(v, np.ndarray):
-        return [jsonable(x) for x in v.tolist()]
-    if isinstance(v, (list, tuple)):
-        return [jsonable(x) for x in v]
-    if isinstance(v, dict):
-        return {str(k): jsonable(x) for k, x in v.items()}
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        return float(v) if math.isfinite(v) else None
-    return v
+from auv_mj.outputs import plain_json
 
 
 @dataclass
@@ -53,4 +37,4 @@ class OptimizeResult:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable dict; non-finite floats (inf) become None."""
-        return jsonable(asdict(self))
+        return plain_json(asdict(self))

@@ -14,6 +14,7 @@ from typing import Any
 
 
 from auv_mj.errors import InputError
+from auv_mj.limits import check_size
 from auv_mj.scenarios import PLANES
 from auv_mj.study.yamlio import plain_data
 
@@ -89,6 +90,8 @@ def number_value(value: Any, where: str) -> float:
 
 
 def int_value(value: Any, where: str, minimum: int) -> int:
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        value = int(value)  # 1.0e4 is an integer
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise InputError(f"{where}: must be an integer >= {minimum}, got {value!r}")
     return int(value)
@@ -133,6 +136,7 @@ def parse_family(data: Any, where: str = "family", *, member: bool = False) -> F
         if "samples" not in data:
             raise InputError(f"{where}: missing key 'samples' (the number of perturbed plants)")
         samples = int_value(data["samples"], f"{where}.samples", 1)
+        check_size("samples", samples, f"{where}.samples")
     options = _family_options(family, data, where)
     members: tuple[FamilySpec, ...] = ()
     spread = 0.0

@@ -12,6 +12,7 @@ from types import MappingProxyType
 from typing import Any
 
 from auv_mj.closedloop.options import MPCOptions, PlantOptions, resolve_weights
+from auv_mj.control.osqp_settings import osqp_setting_error
 from auv_mj.errors import InputError
 from auv_mj.metrics import Weights
 from auv_mj.scenarios import PLANES, Scenario, scenario_from_dict
@@ -85,7 +86,12 @@ def mpc_section(value: Any, at: At) -> MPCOptions:
         if key in m:
             kw[key] = boolean(m[key], at.key(m, key))
     if "osqp" in m:
-        kw["osqp"] = dict(mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {})))
+        om = mapping(m["osqp"], at.key(m, "osqp"), set(m["osqp"] or {}))
+        for key, val in om.items():
+            problem = osqp_setting_error(key, val)
+            if problem:
+                raise at.key(m, "osqp").key(om, key).error(problem)
+        kw["osqp"] = dict(om)
     if "state_bounds" in m:
         sb = mapping(m["state_bounds"], at.key(m, "state_bounds"), set(PLANES))
         bounds = {}
@@ -98,7 +104,11 @@ def mpc_section(value: Any, at: At) -> MPCOptions:
                 vals = bm[key]
                 if not isinstance(vals, list) or len(vals) != n:
                     raise a.key(bm, key).error(f"needs {n} values (use .inf for none)")
-                out.extend(float(v) for v in vals)
+                for v in vals:
+                    if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
+                        raise a.key(bm, key).error(f"values must be numbers (.inf for none), "
+                                                   f"got {v!r}")
+                    out.append(float(v))
             bounds[plane] = (tuple(lo), tuple(hi))
         kw["state_bounds"] = MappingProxyType(bounds)
     return MPCOptions(**kw)

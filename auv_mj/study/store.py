@@ -27,7 +27,9 @@ from pathlib import Path
 from typing import Any
 
 from auv_mj.errors import InputError
+from auv_mj.outputs import plain_json
 from auv_mj.study.yamlio import dump_yaml
+from auv_mj.textio import NUMBER_OR_NULL, check_shape, read_json
 
 
 def finite_or_none(value: float) -> float | None:
@@ -36,23 +38,13 @@ def finite_or_none(value: float) -> float | None:
 
 
 def json_default(value: Any) -> Any:
-    """``json.dump`` fallback: numpy arrays and scalars as lists/numbers, inf and nan as None."""
+    """``json.dumps`` fallback of the config hash: numpy values as lists/numbers (files are written
+    through :func:`auv_mj.outputs.plain_json`, the one JSON sanitiser)."""
     if hasattr(value, "tolist"):
         return value.tolist()
     if isinstance(value, float) and not math.isfinite(value):
         return None
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
-
-
-def jsonable(value: Any) -> Any:
-    """Plain data with every non-finite float replaced by None (the one JSON sanitiser)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    return value
 
 
 def _umask_mode() -> int:
@@ -67,7 +59,7 @@ def write_json_atomic(path: Path, data: Any) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "w") as fh:
-            json.dump(jsonable(data), fh, default=json_default, allow_nan=False)
+            json.dump(plain_json(data), fh, allow_nan=False)
             fh.flush()
             os.fsync(fh.fileno())
         os.chmod(tmp, _umask_mode())  # mkstemp creates 0600; results are meant to be shared
@@ -88,6 +80,22 @@ def write_text_atomic(path: Path, text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+#: The keys (and JSON types) of a run record that the report reads.
+RUN_RECORD_SHAPE = {"algorithm": (str,), "run": (int,), "nfev": (int,),
+                    "best_fitness": NUMBER_OR_NULL, "history": (list,)}
+HISTORY_ENTRY_SHAPE = {"nit": (int,), "nfev_so_far": (int,), "best_so_far": NUMBER_OR_NULL}
+
+
+def check_run_record(record: Any, where: str) -> dict[str, Any]:
+    """``record`` if it has the shape of a run record (else :class:`InputError` naming ``where``)."""
+    check_shape(record, RUN_RECORD_SHAPE, where)
+    if not record["history"]:
+        raise InputError(f"{where}: history is empty")
+    for i, entry in enumerate(record["history"]):
+        check_shape(entry, HISTORY_ENTRY_SHAPE, f"{where}: history[{i}]")
+    return record
 
 
 def config_hash(resolved: dict[str, Any]) -> str:
@@ -171,10 +179,7 @@ class ResultStore:
         """Every finished run record, sorted by (algorithm, run)."""
         out = []
         for path in sorted(self.runs_dir.glob("*/run_*.json")) if self.runs_dir.exists() else []:
-            try:
-                out.append(json.loads(path.read_text()))
-            except json.JSONDecodeError as exc:
-                raise InputError(f"{path}: not a valid run file ({exc})") from None
+            out.append(check_run_record(read_json(path), str(path)))
         return sorted(out, key=lambda r: (r["algorithm"], r["run"]))
 
     def write_json(self, name: str, data: Any) -> Path:
@@ -184,7 +189,7 @@ class ResultStore:
 
     def read_json(self, name: str) -> Any:
         path = self.root / name
-        return json.loads(path.read_text()) if path.exists() else None
+        return read_json(path, kind=object) if path.exists() else None  # damaged: one line
 
     def labels(self) -> Iterable[str]:
         return sorted(p.name for p in self.runs_dir.iterdir() if p.is_dir()) if self.runs_dir.exists() else []
