@@ -107,4 +107,5 @@ def run_record(task: RunTask, cfg: ExperimentConfig, result, best, episode, n_ep
         "diagnostics": res.get("diagnostics", {}),
         "history": res.get("history"),
         "wall_time_s": wall,
+        "optimizer_time_s": res.get("timing", {}).get("optimizer_s"),  # ask/tell, excl. rollouts
     }

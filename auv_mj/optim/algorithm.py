@@ -16,6 +16,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from auv_mj.optim.space import SearchSpace
+
 ITERATION_END: Any = object()  # sentinel yielded by Algorithm._run at the end of each iteration
 METHODS: dict[str, type[Algorithm]] = {}
 
@@ -180,12 +182,22 @@ class Algorithm(ABC):
         rng: int | np.random.Generator | None = None,
         options: Mapping[str, Any] | Any | None = None,
         x0: Any = None,
+        space: SearchSpace | None = None,
     ) -> None:
         self.lower = np.array(lower, dtype=float).ravel()
         self.upper = np.array(upper, dtype=float).ravel()
         if self.lower.shape != self.upper.shape or not np.all(self.lower < self.upper):
             raise ValueError("lower and upper must have equal shapes and lower < upper")
         self.dim = self.lower.size
+        if space is not None and not (
+            np.array_equal(space.lower, self.lower) and np.array_equal(space.upper, self.upper)
+        ):
+            raise ValueError("space: its internal bounds must equal lower and upper")
+        # the search space the internal box belongs to (integer dimensions, coordinates); None: an
+        # all-continuous raw box. Only model-based methods (tpe, gp) use it; minimize passes it.
+        self.space = (
+            space if space is not None else SearchSpace(np.column_stack([self.lower, self.upper]))
+        )
         if (
             isinstance(max_iter, bool)
             or not isinstance(max_iter, (int, np.integer))

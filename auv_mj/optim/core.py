@@ -18,6 +18,7 @@ re-exported, so ``from auv_mj.optim.core import ...`` keeps working.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict
 from typing import Any
@@ -122,7 +123,16 @@ def minimize(
         raise TypeError("callback must be callable")
     gen, seed = as_generator(rng)
     z0 = None if x0 is None else space.to_internal(np.asarray(x0, dtype=float).ravel())
-    alg = cls(space.lower, space.upper, max_iter=T, pop_size=pop, rng=gen, options=opts, x0=z0)
+    alg = cls(
+        space.lower,
+        space.upper,
+        max_iter=T,
+        pop_size=pop,
+        rng=gen,
+        options=opts,
+        x0=z0,
+        space=space,
+    )
 
     best_x: np.ndarray | None = None
     best_f = math.inf
@@ -130,6 +140,7 @@ def minimize(
     nit_done = 0
     history: list[dict[str, Any]] = []
     reasons: list[str] = []
+    clock = {"optimizer_s": 0.0, "evaluation_s": 0.0}  # wall-clock seconds in ask/tell, in func
 
     def snapshot(message: str) -> OptimizeResult:
         x = np.full(space.dim, np.nan) if best_x is None else best_x.copy()
@@ -149,6 +160,7 @@ def minimize(
             seed=seed,
             space=space.to_dict(),
             diagnostics=alg.diagnostics,
+            timing=dict(clock),
         )
 
     def record(it: int, complete: bool) -> None:
@@ -164,11 +176,14 @@ def minimize(
 
     with evaluator(func, workers) as evaluate:
         while True:
+            t0 = time.perf_counter()
             Z = alg.ask()
+            t1 = time.perf_counter()
             it = alg.current_iteration
             k = Z.shape[0] if max_evals is None else min(Z.shape[0], max_evals - nfev)
             X = space.to_user(Z[:k])
             F = evaluate([row.copy() for row in X])
+            t2 = time.perf_counter()
             if best_x is None:
                 best_x = X[0].copy()
             if k:
@@ -177,6 +192,8 @@ def minimize(
                     best_f, best_x = float(F[i]), X[i].copy()
             nfev += k
             alg.tell(Z[:k], F)
+            clock["optimizer_s"] += t1 - t0 + time.perf_counter() - t2
+            clock["evaluation_s"] += t2 - t1
             out_of_evals = max_evals is not None and nfev >= max_evals
             if alg.iteration_done and k == Z.shape[0]:
                 nit_done = it

@@ -33,6 +33,9 @@ class OptimizeResult:
     ``x`` is in user coordinates (integer dims exact), ``fun = inf`` if no evaluation was finite.
     ``history[i]`` has ``nit``, ``nfev_so_far``, ``best_so_far``, ``population_fitness`` and
     ``complete`` (False only for a final iteration cut short by ``max_evals``).
+    ``timing`` holds wall-clock seconds: ``optimizer_s`` spent in the algorithm's ask/tell (its
+    own overhead, e.g. fitting a Gaussian process; excludes evaluations) and ``evaluation_s``
+    spent evaluating ``func``. It is the only field that differs between runs with the same seed.
     """
 
     x: np.ndarray
@@ -50,6 +53,7 @@ class OptimizeResult:
     seed: int | None = None
     space: dict[str, Any] = field(default_factory=dict)
     diagnostics: dict[str, Any] = field(default_factory=dict)  # algorithm-specific counters
+    timing: dict[str, float] = field(default_factory=dict)  # wall-clock seconds, see above
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable dict; non-finite floats (inf) become None."""

@@ -27,6 +27,7 @@ def _records(root: Path) -> dict[str, dict]:
     for path in sorted((root / "runs").glob("*/run_*.json")):
         rec = json.loads(path.read_text())
         rec.pop("wall_time_s")
+        rec.pop("optimizer_time_s")
         out[str(path.relative_to(root))] = rec
     return out
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 
 import numpy as np
 import pytest
@@ -48,7 +49,10 @@ def run(method: str, func=mixed, **kw) -> OptimizeResult:
 
 
 def as_json(res: OptimizeResult) -> str:
-    return json.dumps(res.to_dict(), sort_keys=True)
+    """The result without its wall-clock timing (the one field that differs between runs)."""
+    d = res.to_dict()
+    assert set(d.pop("timing")) == {"optimizer_s", "evaluation_s"}
+    return json.dumps(d, sort_keys=True)
 
 
 @pytest.mark.parametrize("method", ALL)
@@ -203,7 +207,7 @@ def test_x0_is_evaluated_first(method: str) -> None:
 @pytest.mark.parametrize("method", ALL)
 def test_manual_ask_tell_matches_minimize(method: str) -> None:
     space = SearchSpace(BOUNDS, INTEGRALITY, COORDS)
-    opt = METHODS[method](space.lower, space.upper, max_iter=4, pop_size=POP, rng=123)
+    opt = METHODS[method](space.lower, space.upper, max_iter=4, pop_size=POP, rng=123, space=space)
     while not opt.finished:
         Z = opt.ask()
         opt.tell(Z, [mixed(x) for x in space.to_user(Z)])
@@ -291,6 +295,18 @@ def test_bounds_object_and_search_space_accepted() -> None:
     assert as_json(a) == as_json(b)
     with pytest.raises(ValueError, match="SearchSpace"):
         minimize(f, SearchSpace(f.bounds), coords="unit", max_iter=1)
+
+
+@pytest.mark.parametrize("method", ALL)
+def test_optimizer_overhead_is_timed(method: str) -> None:
+    def slow(x: np.ndarray) -> float:
+        time.sleep(0.002)
+        return mixed(x)
+
+    res = run(method, slow, max_iter=2)
+    t = res.timing
+    assert t["optimizer_s"] >= 0.0
+    assert t["evaluation_s"] >= 0.002 * res.nfev  # the sleeps count as evaluation, not overhead
 
 
 def test_result_fields() -> None:

@@ -10,13 +10,16 @@ from auv_mj.optim.quality import format_table, quality_medians, quality_table
 from auv_mj.optim.testfunctions import BOX, SHIFTED, default_shift
 
 DIM, EVALS, SEEDS = 5, 2000, 10
+# Bayesian optimisers are built for small budgets (their overhead grows with the data): 100
+# evaluations, 5 seeds
+MODEL_BASED, BO_EVALS, BO_SEEDS = ("gp", "tpe"), 100, 5
 
 
-def _median(method: str, make) -> float:
+def _median(method: str, make, evals: int = EVALS, seeds: int = SEEDS) -> float:
     f = make(DIM)
     return float(
         np.median(
-            [minimize(f, f.bounds, method=method, rng=s, max_evals=EVALS).fun for s in range(SEEDS)]
+            [minimize(f, f.bounds, method=method, rng=s, max_evals=evals).fun for s in range(seeds)]
         )
     )
 
@@ -24,6 +27,11 @@ def _median(method: str, make) -> float:
 @pytest.fixture(scope="module")
 def random_medians() -> dict[str, float]:
     return {make.__name__: _median("random", make) for make in SHIFTED}
+
+
+@pytest.fixture(scope="module")
+def random_medians_small_budget() -> dict[str, float]:
+    return {make.__name__: _median("random", make, BO_EVALS, BO_SEEDS) for make in SHIFTED}
 
 
 def test_shift_away_from_origin_and_centre() -> None:
@@ -35,10 +43,20 @@ def test_shift_away_from_origin_and_centre() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("make", SHIFTED, ids=lambda m: m.__name__)
-@pytest.mark.parametrize("method", sorted(set(METHODS) - {"random"}))
+@pytest.mark.parametrize("method", sorted(set(METHODS) - {"random", *MODEL_BASED}))
 def test_beats_random_search(method: str, make, random_medians: dict[str, float]) -> None:
     med = _median(method, make)
     assert med < random_medians[make.__name__], (method, make.__name__, med)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("make", SHIFTED, ids=lambda m: m.__name__)
+@pytest.mark.parametrize("method", MODEL_BASED)
+def test_bayesian_beats_random_search_at_100_evaluations(
+    method: str, make, random_medians_small_budget: dict[str, float]
+) -> None:
+    med = _median(method, make, BO_EVALS, BO_SEEDS)
+    assert med < random_medians_small_budget[make.__name__], (method, make.__name__, med)
 
 
 def test_quality_table_smoke() -> None:
