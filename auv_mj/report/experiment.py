@@ -32,6 +32,7 @@ from auv_mj.experiment.config import ExperimentConfig, build_config
 from auv_mj.experiment.store import ResultStore, write_text_atomic
 from auv_mj.report import stats
 from auv_mj.report.claims import claims_overview, experiment_claims, render_claims
+from auv_mj.report.tuners import tuners_report
 
 REFERENCE = "ibka"
 
@@ -290,6 +291,7 @@ def build_reports(root: str | Path) -> list[dict[str, Any]]:
         claims = [s["claims"] for s in summaries]
         write_text_atomic(root / "claims.md", claims_overview(claims) + "\n" + render_claims(claims))
         write_text_atomic(root / "summary.md", overview(summaries))
+        tuners_report(root, dirs)  # evaluations to target, when a study ran at several budgets
     return summaries
 
 

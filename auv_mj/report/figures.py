@@ -38,6 +38,8 @@ COLORS: dict[str, str] = {
     "cmaes": "#000000",  # black
     "de": "#8C564B",  # brown
     "random": "#7F7F7F",  # grey
+    "tpe": "#17BECF",  # cyan
+    "gp": "#393B79",  # dark blue
 }
 _FALLBACK = (
     "#1F77B4",
@@ -65,6 +67,8 @@ LABELS: dict[str, str] = {
     "cmaes": "CMA-ES",
     "de": "DE",
     "random": "Random search",
+    "tpe": "TPE",
+    "gp": "GP-EI",
 }
 _MARKERS = ("o", "s", "^", "v", "D", "P", "X", "<", ">", "h")
 

@@ -70,6 +70,7 @@ __all__ = [
     "convergence_by_evaluations",
     "convergence_by_iteration",
     "group_by_algorithm",
+    "holm",
     "mean_band",
     "quantile",
     "ranksum_test",
@@ -188,7 +189,7 @@ def ranksum_test(x: Any, y: Any) -> dict[str, Any]:
     return {**out, "U": float(res.statistic), "p_value": float(res.pvalue), "method": name}
 
 
-def _holm(p: Sequence[float]) -> list[float]:
+def holm(p: Sequence[float]) -> list[float]:
     """Holm-Bonferroni adjusted p-values; NaN entries stay NaN and do not count."""
     p_arr = np.asarray(p, dtype=float)
     idx = np.flatnonzero(~np.isnan(p_arr))
@@ -199,6 +200,9 @@ def _holm(p: Sequence[float]) -> list[float]:
         running = max(running, min(1.0, (m - rank) * p_arr[i]))
         out[i] = running
     return out.tolist()
+
+
+_holm = holm  # the former private name
 
 
 def ranksum_vs(
@@ -241,6 +245,6 @@ def ranksum_vs(
             "better": better,
             "significant": bool(test["p_value"] < alpha),
         }
-    for alg, p in zip(out, _holm([v["p_value"] for v in out.values()]), strict=True):
+    for alg, p in zip(out, holm([v["p_value"] for v in out.values()]), strict=True):
         out[alg]["p_holm"] = p
     return out

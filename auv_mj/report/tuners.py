@@ -1,0 +1,314 @@
+"""Evaluations to target across tuners and budgets (issue 15; ``experiments/tuners.yaml``).
+
+Built by ``auv-mj report DIR`` when the experiment folders under DIR hold the same *study*
+(scenario and plant) at two or more budgets, as the variants of ``tuners.yaml`` do. Output in
+``DIR/tuners/``:
+
+* ``tables/evaluations_to_target.md|csv``: per study, budget and tuner: the share of runs that
+  reach each target and the median (IQR) of the evaluations they need; the median best fitness;
+  the median wall time of a run and the optimiser's own part of it (ask/tell, excluding rollouts).
+* ``tables/paired_vs_ibka.md|csv``: per study and budget, each tuner against IBKA on the best
+  fitness at the budget, paired by run index (run i of every tuner has the same seed): Wilcoxon
+  signed-rank test (two-sided, ``scipy.stats.wilcoxon``), Holm-adjusted over the tuners of that
+  study and budget.
+* ``figures/anytime.png``: median best-so-far against evaluations with an interquartile band,
+  as the gap to the study's best fitness, one panel per study and budget.
+* ``findings.md``: statements generated from these numbers. ``tuners.json``: all of it.
+
+Conventions. Target ``p`` of a study = ``f* + p |f*|`` for p = 1 % and 5 %, where ``f*`` is the
+best fitness found in that study by any tuner at any budget. A run's evaluations to a target are
+the evaluation count of the first history record whose best-so-far is at or below the target
+(the step-function convention of :mod:`auv_mj.report.convergence`: improvements count when the
+iteration that found them ends, so the count is conservative). A run that never reaches it
+counts as +inf: the median is "not reached" when fewer than half of the runs reach it. In the
+paired test a non-finite best fitness is replaced by a value worse than every finite one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import stats as sps
+
+from auv_mj.experiment.runner import run_budget
+from auv_mj.experiment.store import ResultStore, write_json_atomic, write_text_atomic
+from auv_mj.report.basics import as_fitness, group_by_algorithm, quantile
+from auv_mj.report.convergence import convergence_by_evaluations
+from auv_mj.report.stats import holm
+
+REFERENCE = "ibka"
+TARGETS = (0.01, 0.05)
+
+
+def _study(cfg: Any) -> str:
+    return f"{cfg.scenario.name}/{cfg.plant.kind}"
+
+
+def collect(dirs: Sequence[Path]) -> dict[str, dict[int, list[dict[str, Any]]]]:
+    """``{study: {budget: runs}}`` of the experiment folders (study = scenario/plant)."""
+    from auv_mj.report.experiment import load_experiment_config
+
+    out: dict[str, dict[int, list[dict[str, Any]]]] = {}
+    for d in dirs:
+        cfg = load_experiment_config(d)
+        runs = ResultStore(d).load_runs()
+        if not runs:
+            continue
+        budget = run_budget(cfg, runs[0]["algorithm"]) if cfg.budget.evaluations is None else (
+            cfg.budget.evaluations)
+        out.setdefault(_study(cfg), {}).setdefault(int(budget), []).extend(runs)
+    return out
+
+
+def applies(studies: Mapping[str, Mapping[int, Any]]) -> bool:
+    """True when some study was run at two or more budgets."""
+    return any(len(b) > 1 for b in studies.values())
+
+
+def _evals_to(curve: Any, target: float) -> np.ndarray:
+    """Per run (row of ``curve.values``) the first evaluation count at or below target; inf."""
+    hit = curve.values <= target
+    first = np.argmax(hit, axis=1)
+    return np.where(hit.any(axis=1), curve.x[first].astype(float), math.inf)
+
+
+def _iqr(v: np.ndarray) -> tuple[float, float, float]:
+    q = quantile(v, [0.25, 0.5, 0.75])
+    return float(q[1]), float(q[0]), float(q[2])
+
+
+def _sentinel(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    fin = np.concatenate([x[np.isfinite(x)], y[np.isfinite(y)]])
+    worst = (fin.max() + abs(fin.max()) + 1.0) if fin.size else 1.0
+    return np.where(np.isfinite(x), x, worst), np.where(np.isfinite(y), y, worst)
+
+
+def paired_test(ref: np.ndarray, other: np.ndarray) -> dict[str, Any]:
+    """Two-sided Wilcoxon signed-rank test of paired samples (p = 1 when all pairs tie)."""
+    a, b = _sentinel(as_fitness(ref), as_fitness(other))
+    d = b - a
+    if d.size < 2:
+        return {"n_pairs": int(d.size), "p_value": math.nan, "median_difference": math.nan}
+    if np.all(d == 0):
+        p = 1.0
+    else:
+        p = float(sps.wilcoxon(a, b, zero_method="wilcox", alternative="two-sided").pvalue)
+    return {"n_pairs": int(d.size), "p_value": p, "median_difference": float(np.median(d))}
+
+
+def analyse(studies: Mapping[str, Mapping[int, list[dict[str, Any]]]]) -> dict[str, Any]:
+    """Every number of the tuners report (see the module docstring)."""
+    out: dict[str, Any] = {"targets": list(TARGETS), "studies": {}}
+    for study, budgets in studies.items():
+        all_best = as_fitness([r.get("best_fitness") for rs in budgets.values() for r in rs])
+        fin = all_best[np.isfinite(all_best)]
+        f_star = float(fin.min()) if fin.size else math.inf
+        targets = {f"{p:g}": f_star + p * abs(f_star) for p in TARGETS}
+        rows: list[dict[str, Any]] = []
+        paired: list[dict[str, Any]] = []
+        curves: dict[int, Any] = {}
+        for budget in sorted(budgets):
+            runs = sorted(budgets[budget], key=lambda r: (r["algorithm"], r["run"]))
+            curves[budget] = convergence_by_evaluations(runs)
+            groups = group_by_algorithm(runs)
+            for alg, group in groups.items():
+                row: dict[str, Any] = {"study": study, "budget": budget, "algorithm": alg,
+                                       "runs": len(group)}
+                for key, t in targets.items():
+                    ev = _evals_to(curves[budget][alg], t)
+                    med, lo, hi = _iqr(ev)
+                    row[f"reached_{key}"] = float(np.mean(np.isfinite(ev)))
+                    row[f"evals_{key}"] = (med, lo, hi)
+                best = as_fitness([r.get("best_fitness") for r in group])
+                row["median_best"] = float(quantile(best, 0.5))
+                wall = np.array([r.get("wall_time_s") or 0.0 for r in group], dtype=float)
+                opt = np.array([r.get("optimizer_time_s") or 0.0 for r in group], dtype=float)
+                row["median_wall_s"] = float(np.median(wall))
+                row["median_optimizer_s"] = float(np.median(opt))
+                row["optimizer_share"] = float(opt.sum() / wall.sum()) if wall.sum() > 0 else 0.0
+                rows.append(row)
+            if REFERENCE in groups:
+                ref = {r["run"]: r.get("best_fitness") for r in groups[REFERENCE]}
+                block = []
+                for alg, group in groups.items():
+                    if alg == REFERENCE:
+                        continue
+                    mine = {r["run"]: r.get("best_fitness") for r in group}
+                    common = sorted(set(ref) & set(mine))
+                    test = paired_test(np.array([ref[i] for i in common], dtype=object),
+                                       np.array([mine[i] for i in common], dtype=object))
+                    block.append({"study": study, "budget": budget, "algorithm": alg, **test})
+                for b, p in zip(block, holm([b["p_value"] for b in block]), strict=True):
+                    b["p_holm"] = p
+                    b["better"] = ("tie" if b["median_difference"] == 0 or
+                                   not math.isfinite(b["median_difference"]) else
+                                   b["algorithm"] if b["median_difference"] < 0 else REFERENCE)
+                paired += block
+        out["studies"][study] = {"best_fitness": f_star, "targets": targets, "rows": rows,
+                                 "paired": paired, "curves": curves}
+    return out
+
+
+# ---- output ------------------------------------------------------------------------------------
+def _num(v: float, digits: int = 3) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    if isinstance(v, float) and math.isinf(v):
+        return "not reached"
+    return f"{v:.{digits}g}"
+
+
+def _evals_text(t: tuple[float, float, float]) -> str:
+    med, lo, hi = t
+    if not math.isfinite(med):
+        return _num(med)
+    return f"{_num(med)} (IQR {_num(lo)} to {'inf' if math.isinf(hi) else _num(hi)})"
+
+
+def target_table(result: Mapping[str, Any]) -> tuple[list[str], list[list[Any]]]:
+    header = ["study", "budget", "tuner", "runs"]
+    for p in TARGETS:
+        header += [f"reached {p:.0%}", f"evals to {p:.0%}: median (IQR)"]
+    header += ["median best fitness", "median wall s", "median optimiser s", "optimiser share"]
+    rows = []
+    for s in result["studies"].values():
+        for r in s["rows"]:
+            row = [r["study"], r["budget"], r["algorithm"], r["runs"]]
+            for p in TARGETS:
+                row += [f"{r[f'reached_{p:g}']:.0%}", _evals_text(r[f"evals_{p:g}"])]
+            row += [_num(r["median_best"], 5), _num(r["median_wall_s"]),
+                    _num(r["median_optimizer_s"]), f"{r['optimizer_share']:.1%}"]
+            rows.append(row)
+    return header, rows
+
+
+def paired_table(result: Mapping[str, Any]) -> tuple[list[str], list[list[Any]]]:
+    header = ["study", "budget", "tuner", "pairs", "median difference vs IBKA", "p (Wilcoxon)",
+              "p (Holm)", "better"]
+    rows = [[b["study"], b["budget"], b["algorithm"], b["n_pairs"], _num(b["median_difference"]),
+             _num(b["p_value"]), _num(b["p_holm"]), b["better"]]
+            for s in result["studies"].values() for b in s["paired"]]
+    return header, rows
+
+
+def plot_anytime(result: Mapping[str, Any], path: Path) -> Path:
+    """Median gap to the study's best (relative) against evaluations, IQR band; one panel per
+    study (rows) and budget (columns)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from auv_mj.report.figures import algorithm_color, algorithm_label
+
+    studies = result["studies"]
+    ncol = max(len(s["curves"]) for s in studies.values())
+    fig, axes = plt.subplots(len(studies), ncol, figsize=(4.2 * ncol, 3.2 * len(studies)),
+                             squeeze=False)
+    for i, (name, s) in enumerate(studies.items()):
+        f_star = s["best_fitness"]
+        scale = abs(f_star) if math.isfinite(f_star) and f_star != 0 else 1.0
+        for j, (budget, curves) in enumerate(sorted(s["curves"].items())):
+            ax = axes[i][j]
+            for alg, c in curves.items():
+                with np.errstate(invalid="ignore"):
+                    gap = np.maximum((c.values - f_star) / scale, 1e-5)
+                q = quantile(gap, [0.25, 0.5, 0.75], axis=0)
+                col = algorithm_color(alg)
+                ax.step(c.x, q[1], where="post", color=col, label=algorithm_label(alg), lw=1.4)
+                ax.fill_between(c.x, q[0], q[2], step="post", color=col, alpha=0.12)
+            for p in TARGETS:
+                ax.axhline(p, color="k", lw=0.6, ls=":")
+            ax.set_yscale("log")
+            ax.set_title(f"{name}, budget {budget}", fontsize=9)
+            ax.set_xlabel("evaluations")
+            ax.set_ylabel("(best so far - f*) / |f*|")
+        for j in range(len(s["curves"]), ncol):
+            axes[i][j].axis("off")
+    axes[0][0].legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def findings(result: Mapping[str, Any], command: str) -> str:
+    """Markdown statements, every number taken from ``result``."""
+    lines = ["# Tuners: evaluations to a good controller", "",
+             f"Generated by `{command}`. Targets: within 1 % and 5 % of the best fitness f* found "
+             "in the study by any tuner at any budget. Medians over runs; 'not reached' when "
+             "fewer than half of the runs reach the target.", ""]
+    for name, s in result["studies"].items():
+        lines.append(f"## {name} (f* = {_num(s['best_fitness'], 6)})")
+        lines.append("")
+        for budget in sorted({r["budget"] for r in s["rows"]}):
+            rows = [r for r in s["rows"] if r["budget"] == budget]
+            for p in TARGETS:
+                key = f"{p:g}"
+                best = min(rows, key=lambda r: (r[f"evals_{key}"][0], -r[f"reached_{key}"],
+                                                r["median_best"]))
+                if not math.isfinite(best[f"evals_{key}"][0]):
+                    top = max(rows, key=lambda r: r[f"reached_{key}"])
+                    if top[f"reached_{key}"] == 0:
+                        lines.append(f"- Budget {budget}, {p:.0%} target: no run reaches it.")
+                        continue
+                    lines.append(f"- Budget {budget}, {p:.0%} target: no tuner reaches it in half "
+                                 f"of its runs; most often {top['algorithm']} "
+                                 f"({top[f'reached_{key}']:.0%} of runs).")
+                    continue
+                ref = next((r for r in rows if r["algorithm"] == REFERENCE), None)
+                ref_txt = "" if ref is None or ref is best else (
+                    f"; IBKA: {_evals_text(ref[f'evals_{key}'])}, {ref[f'reached_{key}']:.0%}")
+                lines.append(f"- Budget {budget}, {p:.0%} target: fewest evaluations "
+                             f"{best['algorithm']}, median {_evals_text(best[f'evals_{key}'])} "
+                             f"(reached in {best[f'reached_{key}']:.0%} of runs){ref_txt}.")
+            sig = [b for b in s["paired"] if b["budget"] == budget and b["p_holm"] < 0.05]
+            if sig:
+                txt = ", ".join(f"{b['algorithm']} {'better' if b['better'] != REFERENCE else 'worse'}"
+                                f" (p_Holm = {_num(b['p_holm'])})" for b in sig)
+                lines.append(f"- Budget {budget}, best fitness paired with IBKA: {txt}.")
+            else:
+                lines.append(f"- Budget {budget}, best fitness paired with IBKA: no difference "
+                             "with Holm-adjusted p < 0.05.")
+        top = max(s["rows"], key=lambda r: r["budget"])["budget"]
+        over = sorted((r for r in s["rows"] if r["budget"] == top),
+                      key=lambda r: -r["median_optimizer_s"])[:3]
+        lines.append(f"- Optimiser overhead at budget {top} (median per run, share of wall time): "
+                     + ", ".join(f"{r['algorithm']} {_num(r['median_optimizer_s'])} s "
+                                 f"({r['optimizer_share']:.1%})" for r in over) + ".")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _jsonable(result: Mapping[str, Any]) -> dict[str, Any]:
+    from auv_mj.optim.result import jsonable
+
+    return jsonable({"targets": result["targets"],
+                     "studies": {k: {kk: vv for kk, vv in v.items() if kk != "curves"}
+                                 for k, v in result["studies"].items()}})
+
+
+def tuners_report(root: str | Path, dirs: Sequence[Path]) -> dict[str, Any] | None:
+    """Write ``root/tuners/`` if the folders hold some study at several budgets; else None."""
+    from auv_mj.report.experiment import write_table
+
+    root = Path(root)
+    studies = collect(dirs)
+    if not applies(studies):
+        return None
+    result = analyse(studies)
+    out = root / "tuners"
+    (out / "tables").mkdir(parents=True, exist_ok=True)
+    write_table(out, "evaluations_to_target", *target_table(result),
+                "Evaluations to within 1 % and 5 % of the study's best fitness")
+    write_table(out, "paired_vs_ibka", *paired_table(result),
+                "Best fitness at the budget, paired with IBKA (Wilcoxon signed-rank, Holm)")
+    plot_anytime(result, out / "figures" / "anytime.png")
+    write_text_atomic(out / "findings.md", findings(result, f"auv-mj report {root}"))
+    write_json_atomic(out / "tuners.json", _jsonable(result))
+    return result
