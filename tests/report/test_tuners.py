@@ -74,7 +74,6 @@ def _first_at_or_below(run: dict, target: float) -> float:
     return math.inf
 
 
-@pytest.mark.slow
 def test_tiny_tuners_study_end_to_end(tmp_path: Path) -> None:
     cfg = tmp_path / "tiny.yaml"
     cfg.write_text(textwrap.dedent(TINY))
