@@ -318,3 +318,28 @@ def test_result_fields() -> None:
     h = d["history"][0]
     assert set(h) == {"nit", "nfev_so_far", "best_so_far", "population_fitness", "complete"}
     assert len(h["population_fitness"]) == POP
+
+
+def test_space_must_match_the_internal_box() -> None:
+    space = SearchSpace(BOUNDS, INTEGRALITY, COORDS)
+    with pytest.raises(ValueError, match="space"):
+        METHODS["tpe"](space.lower, space.upper + 1.0, max_iter=1, pop_size=POP, space=space)
+
+
+@pytest.mark.parametrize("method", ["tpe", "gp"])
+def test_model_based_integer_log_dimension(method: str) -> None:
+    """An integer dimension in log coordinates (TPE: IntDistribution(log=True)) stays integral."""
+    rec = Recorder(lambda x: float((x[0] - 0.3) ** 2 + (np.log(x[1]) - np.log(9)) ** 2))
+    res = minimize(
+        rec,
+        [(-1.0, 1.0), (1, 40)],
+        method=method,
+        integrality=[False, True],
+        coords=["raw", "log"],
+        pop_size=4,
+        max_evals=24,
+        rng=3,
+    )
+    X = np.array(rec.xs)
+    assert np.all(X[:, 1] == np.round(X[:, 1])) and np.all((X[:, 1] >= 1) & (X[:, 1] <= 40))
+    assert res.nfev == 24
