@@ -31,6 +31,7 @@ from auv_mj.report import stats
 from auv_mj.report.claims import claims_overview, experiment_claims, render_claims
 from auv_mj.report.folder import read_baseline, read_timing
 from auv_mj.report.formatting import fmt
+from auv_mj.report.tuners import tuners_report
 from auv_mj.study.folder import folder_kind
 from auv_mj.study.store import ResultStore, write_text_atomic
 from auv_mj.study.yamlio import load_yaml
@@ -292,6 +293,7 @@ def build_reports(root: str | Path) -> list[dict[str, Any]]:
         claims = [s["claims"] for s in summaries]
         write_text_atomic(root / "claims.md", claims_overview(claims) + "\n" + render_claims(claims))
         write_text_atomic(root / "summary.md", overview(summaries))
+        tuners_report(root, dirs)  # evaluations to target, when a study ran at several budgets
     return summaries
 
 
