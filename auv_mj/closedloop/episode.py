@@ -30,6 +30,7 @@ from auv_mj.closedloop.adapters import LinearAdapter, MujocoAdapter
 from auv_mj.closedloop.options import (
     Controller, MPCOptions, PlantOptions, baseline_controller, resolve_weights,
 )
+from auv_mj.control.batch import MPCBatch
 from auv_mj.control.mpc import MPC
 from auv_mj.errors import InputError
 from auv_mj.linear import LinearModel, linear_model
@@ -134,7 +135,7 @@ def run_episodes(scenario: Scenario, controllers: Sequence[Controller], *,
     mpcs = [{p: build_mpc(models[p], c.gains[p], mpc, p) for p in scenario.planes} for c in controllers]
     adapter = _adapter(scenario, plant, n, vehicles)
     try:
-        traces = _simulate(scenario, mpcs, adapter, plant)
+        traces = _simulate(scenario, mpcs, adapter, plant, compiled=mpc.compiled)
     finally:
         adapter.close()
     wall = (time.perf_counter() - t0) / n
@@ -174,7 +175,8 @@ class _Traces:
     reason: list[str]
 
 
-def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: PlantOptions) -> _Traces:
+def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: PlantOptions,
+              compiled: bool = False) -> _Traces:
     n, k_total, planes = len(mpcs), scenario.n_steps, scenario.planes
     max_h = max(m.horizon for ctrl in mpcs for m in ctrl.values())
     t_ref = np.arange(k_total + max_h + 1) * scenario.ts
@@ -192,9 +194,16 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
     delay = plant.input_delay_steps
     noise = _noise(plant, planes, nx, n)
 
-    for ctrl in mpcs:
-        for m in ctrl.values():
-            m.reset(u_prev=np.zeros(1))
+    # compiled: one MPCBatch per loop steps the whole population (auv_mj.control.batch)
+    batches = {p: MPCBatch([ctrl[p] for ctrl in mpcs]) for p in planes} if compiled else None
+    if batches is not None:
+        refs = {p: np.ascontiguousarray(r, dtype=float) for p, r in refs.items()}
+        for b in batches.values():
+            b.reset(np.zeros(1))
+    else:
+        for ctrl in mpcs:
+            for m in ctrl.values():
+                m.reset(u_prev=np.zeros(1))
     # the (vehicle, controller, horizon) of every active loop, rebuilt only when a run stops
     jobs = {p: [(i, ctrl[p], ctrl[p].horizon) for i, ctrl in enumerate(mpcs)] for p in planes}
     adapter.reset()
@@ -207,8 +216,11 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
             states[p][k] = x[p]
             xm = x[p] if noise is None else x[p] + noise(p)
             ref, row = refs[p], command[p][k]
-            for i, m, h in jobs[p]:
-                row[i] = m.solve(xm[i], ref[k + 1:k + 1 + h])[0]
+            if batches is not None:
+                row[active] = batches[p].step(k, xm, ref, active)[active, 0]
+            else:
+                for i, m, h in jobs[p]:
+                    row[i] = m.solve(xm[i], ref[k + 1:k + 1 + h])[0]
             # the input delay: what reaches the fins now was decided `delay` samples ago
             if k >= delay:
                 applied[p][k] = command[p][k - delay]
@@ -224,6 +236,9 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
             if not active.any():
                 break
             jobs = {p: [j for j in jobs[p] if active[j[0]]] for p in planes}
+    if batches is not None:
+        for b in batches.values():
+            b.flush()
     return _Traces(states, command, applied, pose, acts, completed, reason)
 
 

@@ -124,7 +124,9 @@ class MPCOptions:
     model. ``model_speed``: the speed the MPC's model assumes (None: the scenario's speed).
     ``osqp``: OSQP settings overrides. ``shortcut``: use the exact closed form when no constraint
     binds; ``active_set_warm``: try the previous step's active set (accepted only with a KKT
-    certificate) before OSQP (see :mod:`auv_mj.control.mpc`).
+    certificate) before OSQP (see :mod:`auv_mj.control.mpc`). ``compiled``: step the MPCs of a
+    loop of the whole population in one compiled call per sample (:mod:`auv_mj.control.batch`;
+    the same solutions to rounding error); False calls each controller's ``MPC.solve``.
     """
 
     fin_limit_rad: float = math.radians(20.0)
@@ -135,6 +137,7 @@ class MPCOptions:
     osqp: Mapping[str, Any] | None = None
     shortcut: bool = True
     active_set_warm: bool = True
+    compiled: bool = True
 
 
 @dataclasses.dataclass(frozen=True)

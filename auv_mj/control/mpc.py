@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 
 from auv_mj.control import validation as _check
+from auv_mj.control.boxqp import BoxQP
 from auv_mj.control.condensed import build_condensed_qp, build_shortcut, spd_inverse
 from auv_mj.control.osqp_workspace import OSQP_INFTY, OsqpSession
 from auv_mj.control.prediction import get_prediction
@@ -283,6 +284,50 @@ class MPC(QPPath):
     def u_prev(self) -> np.ndarray | None:
         """Copy of the input (nu,) applied at the last step, or None."""
         return self._vu.copy() if self._has_u_prev else None
+
+    @property
+    def plan_age(self) -> int:
+        """Steps since the plan (:attr:`plan`) was computed (0 after a successful solve)."""
+        return self._plan_age
+
+    def box_qp(self) -> BoxQP | None:
+        """The step's QP as a box QP (:class:`auv_mj.control.boxqp.BoxQP`) for the compiled
+        solver, or None if this controller is not solved that way: it has rate or state bounds,
+        or the shortcut or the active-set warm path is disabled (or unavailable)."""
+        qp, sc = self._qp, self._sc
+        if sc is None or not self.active_set_warm or self.du_max is not None or qp.n_s:
+            return None
+        n_u, n = qp.n_u, self.horizon
+        return BoxQP(H=np.ascontiguousarray(qp.P[:n_u, :n_u]),
+                     D=np.ascontiguousarray(qp.data[:n_u]), K=np.ascontiguousarray(sc.check[:n_u]),
+                     lo=np.tile(self.u_min, n), hi=np.tile(self.u_max, n))
+
+    def adopt(self, u_prev: np.ndarray, plan: np.ndarray | None, plan_age: int) -> None:
+        """Take over the state of steps solved elsewhere (by :class:`auv_mj.control.batch.MPCBatch`):
+        the input ``u_prev`` (nu,) applied last, the last successful ``plan`` (Np, nu) or None, and
+        its age in steps. The next OSQP solve starts from that plan; the active-set guess is
+        dropped. Counters are not touched (see :meth:`count_external`)."""
+        self._vu[...] = u_prev
+        self._has_u_prev = True
+        if self._sc is not None:
+            self._bound = self._sc.bound
+        if self._warm is not None:
+            self._warm.clear()
+        self._z = self._y = None
+        if plan is None:
+            self._plan = None
+            self._z_from_plan = False
+        else:
+            self._plan = np.array(plan, dtype=float).reshape(self.horizon, self.nu)
+            self._z_from_plan = self._sc is not None  # (U*, 0) warm start needs its buffers
+        self._plan_age = int(plan_age)
+
+    def count_external(self, n_shortcut: int, n_active_set: int) -> None:
+        """Count steps solved elsewhere: ``n_shortcut`` shortcut steps and ``n_active_set``
+        certified active-set steps (added to ``n_solves`` too)."""
+        self.n_shortcut += n_shortcut
+        self.n_warm_active += n_active_set
+        self.n_solves += n_shortcut + n_active_set
 
     def reset(self, u_prev: ArrayLike | None = None) -> None:
         """Start a new episode: forget the plan, the warm start and the counters.
