@@ -217,7 +217,7 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
             xm = x[p] if noise is None else x[p] + noise(p)
             ref, row = refs[p], command[p][k]
             if batches is not None:
-                row[active] = batches[p].step(k, xm, ref, active)[active, 0]
+                row[:] = batches[p].step(k, xm, ref, active)[:, 0]
             else:
                 for i, m, h in jobs[p]:
                     row[i] = m.solve(xm[i], ref[k + 1:k + 1 + h])[0]

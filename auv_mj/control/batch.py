@@ -37,25 +37,43 @@ __all__ = ["MPCBatch"]
 STEP_SHORTCUT, STEP_ACTIVE_SET, STEP_PYTHON = 0, 1, 2
 
 
+#: Columns of the per-controller integer layout and state.
+_COMPILED, _HORIZON, _M_OFF, _H_OFF, _X_OFF = range(5)
+_HAS_GUESS, _HAS_PLAN, _PLAN_AGE, _N_SHORTCUT, _N_ACTIVE, _ITERS = range(6)
+
+
 @numba.njit(cache=True)
-def _step_kernel(k, xm, ref, todo, u_prev, horizon, nu, k_flat, d_flat, m_off, h_flat, h_off,
-                 lo_flat, hi_flat, x_off, plan_flat, state_flat, has_guess, u_out, status, iters, v, g, xs, st,
-                 rtol):
-    """One control sample of every controller ``i`` with ``todo[i]`` (see the module docstring).
+def _step_kernel(k, xm, ref, active, u_prev, layout, nu, k_flat, d_flat, h_flat, lo_flat, hi_flat,
+                 plan_flat, state_flat, book, u_out, status, scratch, st, rtol):
+    """One control sample of every controller ``i`` (see the module docstring); returns how many
+    controllers the caller must solve itself (``status[i] == STEP_PYTHON``).
 
     ``xm`` (N, nx) measured states, ``ref`` (T, nx) reference table (row j: x_ref(t_j)),
-    ``u_prev`` (N, nu) in/out, per controller the horizon, the maps ``K`` (shortcut, U* = K v) and
-    ``D`` (g = D v) stored row-major at ``m_off[i]``, the Hessian ``P_UU`` at ``h_off[i]``, the
-    bounds, plan and active set at ``x_off[i]``; ``v``, ``g``, ``xs``, ``st`` are scratch.
-    ``status[i]``: STEP_SHORTCUT, STEP_ACTIVE_SET, or STEP_PYTHON (the caller solves it).
+    ``active`` (N,) bool, ``u_prev`` (N, nu) in/out. ``layout`` (N, 5) per controller: compiled
+    route or not, horizon, offsets of its maps ``K`` (shortcut, U* = K v) and ``D`` (g = D v,
+    row-major), of its Hessian ``P_UU`` and of its bounds, plan and active set. ``book`` (N, 6)
+    in/out: has an active-set guess, has a plan, plan age, shortcut and active-set step counts,
+    the last step's iterations. ``u_out`` (N, nu): the inputs (zero for inactive controllers).
+    ``scratch`` (float, >= n_v + 2 n_z), ``st`` (int8, >= n_z) are work space.
     """
     n_ctrl, nx = xm.shape
+    n_python = 0
     for i in range(n_ctrl):
-        if not todo[i]:
+        for a in range(nu):
+            u_out[i, a] = 0.0
+        if not active[i]:
+            status[i] = -1
             continue
-        h = horizon[i]
+        if not layout[i, _COMPILED]:
+            status[i] = STEP_PYTHON
+            n_python += 1
+            continue
+        h = layout[i, _HORIZON]
         nz = h * nu
         nv = nx + nu + h * nx
+        v = scratch[:nv]
+        g = scratch[nv:nv + nz]
+        xs = scratch[nv + nz:nv + 2 * nz]
         finite = True
         for a in range(nx):
             v[a] = xm[i, a]
@@ -69,8 +87,9 @@ def _step_kernel(k, xm, ref, todo, u_prev, horizon, nu, k_flat, d_flat, m_off, h
                 finite = False
         if not finite:
             status[i] = STEP_PYTHON
+            n_python += 1
             continue
-        off, xo = m_off[i], x_off[i]
+        off, xo = layout[i, _M_OFF], layout[i, _X_OFF]
         lo = lo_flat[xo:xo + nz]
         hi = hi_flat[xo:xo + nz]
         plan = plan_flat[xo:xo + nz]
@@ -84,7 +103,7 @@ def _step_kernel(k, xm, ref, todo, u_prev, horizon, nu, k_flat, d_flat, m_off, h
             xs[r] = s
             if not (s <= hi[r] and -s <= -lo[r]):
                 inside = False
-        iters[i] = 0
+        book[i, _ITERS] = 0
         if inside:
             for r in range(nz):
                 plan[r] = xs[r]
@@ -92,7 +111,10 @@ def _step_kernel(k, xm, ref, todo, u_prev, horizon, nu, k_flat, d_flat, m_off, h
             for a in range(nu):
                 u_out[i, a] = xs[a]
                 u_prev[i, a] = xs[a]
-            has_guess[i] = False
+            book[i, _HAS_GUESS] = 0
+            book[i, _HAS_PLAN] = 1
+            book[i, _PLAN_AGE] = 0
+            book[i, _N_SHORTCUT] += 1
             status[i] = STEP_SHORTCUT
             continue
         for r in range(nz):  # g = D v
@@ -101,17 +123,19 @@ def _step_kernel(k, xm, ref, todo, u_prev, horizon, nu, k_flat, d_flat, m_off, h
             for c in range(nv):
                 s += d_flat[base + c] * v[c]
             g[r] = s
-        if has_guess[i]:  # the previous active set, shifted one step along the horizon
+        if book[i, _HAS_GUESS]:  # the previous active set, shifted one step along the horizon
             for r in range(nz):
                 st[r] = state[r + nu] if r + nu < nz else state[r]
         else:
             for r in range(nz):
                 st[r] = 0
-        hmat = h_flat[h_off[i]:h_off[i] + nz * nz].reshape((nz, nz))
-        st_code, n_it = solve_box_qp(hmat, g[:nz], lo, hi, st[:nz], xs[:nz], rtol)
-        iters[i] = n_it
+        ho = layout[i, _H_OFF]
+        hmat = h_flat[ho:ho + nz * nz].reshape((nz, nz))
+        st_code, n_it = solve_box_qp(hmat, g, lo, hi, st[:nz], xs, rtol)
+        book[i, _ITERS] = n_it
         if st_code != SOLVED:
             status[i] = STEP_PYTHON
+            n_python += 1
             continue
         for r in range(nz):
             plan[r] = xs[r]
@@ -120,8 +144,12 @@ def _step_kernel(k, xm, ref, todo, u_prev, horizon, nu, k_flat, d_flat, m_off, h
             u = min(max(xs[a], lo[a]), hi[a])
             u_out[i, a] = u
             u_prev[i, a] = u
-        has_guess[i] = True
+        book[i, _HAS_GUESS] = 1
+        book[i, _HAS_PLAN] = 1
+        book[i, _PLAN_AGE] = 0
+        book[i, _N_ACTIVE] += 1
         status[i] = STEP_ACTIVE_SET
+    return n_python
 
 
 class MPCBatch:
@@ -147,9 +175,17 @@ class MPCBatch:
         self.horizon = np.array([m.horizon for m in self.mpcs], dtype=np.int64)
         nz = np.where(self.compiled, self.horizon * nu, 0)
         nv = np.where(self.compiled, self.nx + nu + self.horizon * self.nx, 0)
-        self._x_off = np.concatenate([[0], np.cumsum(nz)[:-1]]).astype(np.int64)
-        self._m_off = np.concatenate([[0], np.cumsum(nz * nv)[:-1]]).astype(np.int64)
-        self._h_off = np.concatenate([[0], np.cumsum(nz * nz)[:-1]]).astype(np.int64)
+
+        def starts(sizes: np.ndarray) -> np.ndarray:
+            return np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+
+        layout = np.zeros((n, 5), dtype=np.int64)
+        layout[:, _COMPILED] = self.compiled
+        layout[:, _HORIZON] = self.horizon
+        layout[:, _M_OFF] = starts(nz * nv)
+        layout[:, _H_OFF] = starts(nz * nz)
+        layout[:, _X_OFF] = starts(nz)
+        self._layout = layout
         self._k_flat = np.zeros(int((nz * nv).sum()))
         self._d_flat = np.zeros_like(self._k_flat)
         self._h_flat = np.zeros(int((nz * nz).sum()))
@@ -159,27 +195,36 @@ class MPCBatch:
         for i, d in enumerate(data):
             if d is None:
                 continue
-            a, b = self._m_off[i], self._m_off[i] + d.K.size
-            self._k_flat[a:b] = d.K.ravel()
-            self._d_flat[a:b] = d.D.ravel()
-            self._h_flat[self._h_off[i]:self._h_off[i] + d.H.size] = d.H.ravel()
-            xo = self._x_off[i]
+            mo, ho, xo = layout[i, _M_OFF], layout[i, _H_OFF], layout[i, _X_OFF]
+            self._k_flat[mo:mo + d.K.size] = d.K.ravel()
+            self._d_flat[mo:mo + d.D.size] = d.D.ravel()
+            self._h_flat[ho:ho + d.H.size] = d.H.ravel()
             self._lo[xo:xo + nz[i]] = d.lo
             self._hi[xo:xo + nz[i]] = d.hi
         self._plan = np.zeros(total)
         self._state = np.zeros(total, dtype=np.int8)
-        self._has_guess = np.zeros(n, dtype=bool)
-        self._has_plan = np.zeros(n, dtype=bool)
-        self._plan_age = np.zeros(n, dtype=np.int64)
+        self._book = np.zeros((n, 6), dtype=np.int64)
         self.u_prev = np.zeros((n, nu))
         self._u = np.zeros((n, nu))
         self._status = np.zeros(n, dtype=np.int64)
-        self.iters = np.zeros(n, dtype=np.int64)
         width = int(max(nz.max(initial=0), 1))
-        self._scratch = (np.zeros(int(max(nv.max(initial=0), 1))), np.zeros(width),
-                         np.zeros(width), np.zeros(width, dtype=np.int8))
-        self.n_shortcut = np.zeros(n, dtype=np.int64)
-        self.n_active_set = np.zeros(n, dtype=np.int64)
+        self._scratch = np.zeros(int(nv.max(initial=0)) + 2 * width)
+        self._st = np.zeros(width, dtype=np.int8)
+
+    @property
+    def n_shortcut(self) -> np.ndarray:
+        """Compiled shortcut steps per controller since the last :meth:`flush` (N,)."""
+        return self._book[:, _N_SHORTCUT].copy()
+
+    @property
+    def n_active_set(self) -> np.ndarray:
+        """Compiled active-set steps per controller since the last :meth:`flush` (N,)."""
+        return self._book[:, _N_ACTIVE].copy()
+
+    @property
+    def iters(self) -> np.ndarray:
+        """Active-set iterations of each controller's last compiled step (N,)."""
+        return self._book[:, _ITERS].copy()
 
     def reset(self, u_prev: np.ndarray | None = None) -> None:
         """Start a new episode: every controller reset with ``u_prev`` (nu,) (see
@@ -190,61 +235,53 @@ class MPCBatch:
             self.u_prev[i] = m.u_prev
         self._plan[:] = 0.0
         self._state[:] = 0
-        self._has_guess[:] = False
-        self._has_plan[:] = False
-        self._plan_age[:] = 0
-        self.n_shortcut[:] = 0
-        self.n_active_set[:] = 0
+        self._book[:] = 0
 
     def step(self, k: int, xm: np.ndarray, ref: np.ndarray, active: np.ndarray) -> np.ndarray:
         """Inputs (N, nu) of every active controller at sample ``k``: ``xm`` (N, nx) measured
-        states, ``ref`` (T, nx) the reference table (the preview of controller i is
-        ``ref[k+1 : k+1+Np_i]``), ``active`` (N,) bool. Rows of inactive controllers are zero."""
-        xm = np.ascontiguousarray(xm, dtype=float)
-        todo = active & self.compiled
-        u = self._u
-        u[:] = 0.0
-        v, g, xs, st = self._scratch
-        _step_kernel(k, xm, ref, todo, self.u_prev, self.horizon, self.nu, self._k_flat,
-                     self._d_flat, self._m_off, self._h_flat, self._h_off, self._lo, self._hi,
-                     self._x_off, self._plan, self._state, self._has_guess, u, self._status,
-                     self.iters, v, g, xs, st, self.rtol)
-        status = self._status
-        done = todo & (status != STEP_PYTHON)
-        self._has_plan |= done
-        self._plan_age[done] = 0
-        self.n_shortcut += todo & (status == STEP_SHORTCUT)
-        self.n_active_set += todo & (status == STEP_ACTIVE_SET)
-        for i in np.flatnonzero(active & ~self.compiled):
-            m = self.mpcs[i]
-            u[i] = m.solve(xm[i], ref[k + 1:k + 1 + m.horizon])
-        for i in np.flatnonzero(todo & (status == STEP_PYTHON)):
-            u[i] = self._solve_in_python(i, k, xm[i], ref)
+        states, ``ref`` (T, nx) the reference table (C-contiguous float; the preview of
+        controller i is ``ref[k+1 : k+1+Np_i]``), ``active`` (N,) bool. Rows of inactive
+        controllers are zero. The returned array is reused by the next step."""
+        if xm.__class__ is not np.ndarray or not xm.flags.c_contiguous or xm.dtype != np.float64:
+            xm = np.ascontiguousarray(xm, dtype=float)
+        u, status = self._u, self._status
+        n_python = _step_kernel(k, xm, ref, active, self.u_prev, self._layout, self.nu,
+                                self._k_flat, self._d_flat, self._h_flat, self._lo, self._hi,
+                                self._plan, self._state, self._book, u, status, self._scratch,
+                                self._st, self.rtol)
+        if n_python:
+            for i in np.flatnonzero(status == STEP_PYTHON):
+                m = self.mpcs[i]
+                if self.compiled[i]:
+                    u[i] = self._solve_in_python(i, k, xm[i], ref)
+                else:
+                    u[i] = m.solve(xm[i], ref[k + 1:k + 1 + m.horizon])
         return u
 
     def plan(self, i: int) -> np.ndarray | None:
         """Copy of the plan (Np_i, nu) of controller ``i``'s last successful step, or None."""
         if not self.compiled[i]:
             return self.mpcs[i].plan
-        if not self._has_plan[i]:
+        if not self._book[i, _HAS_PLAN]:
             return None
-        xo, n = self._x_off[i], int(self.horizon[i]) * self.nu
+        xo, n = self._layout[i, _X_OFF], int(self.horizon[i]) * self.nu
         return self._plan[xo:xo + n].reshape(-1, self.nu).copy()
 
     def _solve_in_python(self, i: int, k: int, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """The controller's own solve (OSQP, refinement, failure policy) on the batch's state."""
         m = self.mpcs[i]
         h, nu = m.horizon, self.nu
-        xo = self._x_off[i]
+        xo = self._layout[i, _X_OFF]
+        book = self._book[i]
         plan = self._plan[xo:xo + h * nu]
-        m.adopt(self.u_prev[i], plan.reshape(h, nu) if self._has_plan[i] else None,
-                int(self._plan_age[i]))
+        m.adopt(self.u_prev[i], plan.reshape(h, nu) if book[_HAS_PLAN] else None,
+                int(book[_PLAN_AGE]))
         u = m.solve(x, ref[k + 1:k + 1 + h])
         self.u_prev[i] = m.u_prev
-        self._plan_age[i] = m.plan_age
+        book[_PLAN_AGE] = m.plan_age
         new = m.plan
-        self._has_plan[i] = new is not None
-        self._has_guess[i] = new is not None and not m.last_fallback
+        book[_HAS_PLAN] = new is not None
+        book[_HAS_GUESS] = new is not None and not m.last_fallback
         if new is not None:
             plan[:] = new.ravel()
             lo, hi = self._lo[xo:xo + h * nu], self._hi[xo:xo + h * nu]
@@ -259,6 +296,6 @@ class MPCBatch:
         """Add the compiled steps to the controllers' counters (``n_solves``, ``n_shortcut``,
         ``n_warm_active``) and zero them here."""
         for i, m in enumerate(self.mpcs):
-            m.count_external(int(self.n_shortcut[i]), int(self.n_active_set[i]))
-        self.n_shortcut[:] = 0
-        self.n_active_set[:] = 0
+            m.count_external(int(self._book[i, _N_SHORTCUT]), int(self._book[i, _N_ACTIVE]))
+        self._book[:, _N_SHORTCUT] = 0
+        self._book[:, _N_ACTIVE] = 0
