@@ -6,12 +6,14 @@ warm path, OSQP + refinement) and ``run_episodes(..., mpc=MPCOptions(compiled=Fa
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from auv_mj.bench.common import sample_population
+from auv_mj.closedloop import adapters
 from auv_mj.closedloop import baseline_controller, run_episodes
 from auv_mj.closedloop.episode import build_mpc, mpc_model
 from auv_mj.closedloop.options import MPCOptions, PlantOptions
@@ -165,3 +167,30 @@ def test_planes_of_the_batch_must_match():
     assert {len(PLANES[p].states) for p in scenario.planes} == {3, 4}
     with pytest.raises(ValueError, match="same nx"):
         MPCBatch(ms)
+
+
+def test_linear_rollout_exits_agree_with_the_per_controller_path(monkeypatch):
+    """The compiled linear rollout hands samples back to Python: rate-bounded controllers (every
+    sample), an input delay, a run stopped by the health check (bound lowered here)."""
+    scenario = preset("heading")
+    ctrls = controllers(scenario, 3)
+    rate = MPCOptions(du_max_rad=math.radians(1.0))
+    old = run_episodes(scenario, ctrls, plant=LINEAR, mpc=dataclasses.replace(rate, compiled=False))
+    new = run_episodes(scenario, ctrls, plant=LINEAR, mpc=rate)
+    assert_same_results(old, new, rtol=0.0)
+    delayed = dataclasses.replace(LINEAR, input_delay_steps=3)
+    assert_same_results(run_episodes(scenario, ctrls, plant=delayed, mpc=OLD),
+                        run_episodes(scenario, ctrls, plant=delayed, mpc=NEW))
+    original = adapters.LinearAdapter.__init__
+
+    def low_bound(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        self.bound = 0.15  # psi (rad) passes it on the way to 10 deg
+
+    monkeypatch.setattr(adapters.LinearAdapter, "__init__", low_bound)
+    old = run_episodes(scenario, ctrls, plant=LINEAR, mpc=OLD)
+    new = run_episodes(scenario, ctrls, plant=LINEAR, mpc=NEW)
+    assert [r.diverged for r in old] == [r.diverged for r in new]
+    assert any(r.diverged and len(r.t) < scenario.n_steps for r in new)
+    assert [len(r.t) for r in old] == [len(r.t) for r in new]
+    assert_same_results(old, new)

@@ -36,7 +36,7 @@ class LinearAdapter:
         self.n = n
         self.plants = {p: LinearPlant(models[p].Ad, models[p].Bd, n) for p in scenario.planes}
         self._init = scenario.initial_states()
-        self._bound = 1e6
+        self.bound = 1e6  # a state component beyond this stops the run
 
     def reset(self) -> None:
         for p, plant in self.plants.items():
@@ -51,14 +51,14 @@ class LinearAdapter:
 
     def check(self, active: np.ndarray) -> dict[int, str]:
         # fast path: every state finite and within the bound (NaN fails the comparison)
-        if all(np.abs(plant.x).max() <= self._bound for plant in self.plants.values()):
+        if all(np.abs(plant.x).max() <= self.bound for plant in self.plants.values()):
             return {}
         bad: dict[int, str] = {}
         for plant in self.plants.values():
             x = plant.x
             for i in np.flatnonzero(active & ~np.all(np.isfinite(x), axis=1)):
                 bad.setdefault(int(i), "non-finite state")
-            for i in np.flatnonzero(active & (np.abs(x).max(axis=1) > self._bound)):
+            for i in np.flatnonzero(active & (np.abs(x).max(axis=1) > self.bound)):
                 bad.setdefault(int(i), "state beyond 1e6")
         return bad
 

@@ -207,7 +207,21 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
     # the (vehicle, controller, horizon) of every active loop, rebuilt only when a run stops
     jobs = {p: [(i, ctrl[p], ctrl[p].horizon) for i, ctrl in enumerate(mpcs)] for p in planes}
     adapter.reset()
-    for k in range(k_total):
+    # the linear plant without noise: whole runs of samples in one compiled call, back here only
+    # for a sample that needs Python (a controller's own solve, a failed health check)
+    rollout = (batches is not None and isinstance(adapter, LinearAdapter) and noise is None
+               and len(planes) == 1)
+    k = 0
+    while k < k_total:
+        pending = None
+        if rollout:
+            p = planes[0]
+            plant_p = adapter.plants[p]
+            k, pending = batches[p].rollout_linear(
+                k, k_total, plant_p.ad, plant_p.bd, plant_p.x, active, refs[p], states[p],
+                command[p], applied[p], delay, adapter.bound)
+            if pending is None:
+                break
         x = adapter.measure()
         if pose is not None:
             pose[k] = adapter.pose()
@@ -216,7 +230,9 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
             states[p][k] = x[p]
             xm = x[p] if noise is None else x[p] + noise(p)
             ref, row = refs[p], command[p][k]
-            if batches is not None:
+            if pending is not None:
+                row[:] = pending[:, 0]
+            elif batches is not None:
                 row[:] = batches[p].step(k, xm, ref, active)[:, 0]
             else:
                 for i, m, h in jobs[p]:
@@ -226,12 +242,13 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
                 applied[p][k] = command[p][k - delay]
         adapter.apply_and_advance({p: applied[p][k] for p in planes})
         bad = adapter.check(active)
+        k += 1
         if bad:
             ids = sorted(bad)
             adapter.freeze(ids)
             for i in ids:
                 active[i] = False
-                completed[i] = k + 1
+                completed[i] = k
                 reason[i] = bad[i]
             if not active.any():
                 break

@@ -152,6 +152,50 @@ def _step_kernel(k, xm, ref, active, u_prev, layout, nu, k_flat, d_flat, h_flat,
     return n_python
 
 
+@numba.njit(cache=True)
+def _linear_rollout(k0, k_total, delay, ad, bd, x, active, states, command, applied, bound, ref,
+                    u_prev, layout, nu, k_flat, d_flat, h_flat, lo_flat, hi_flat, plan_flat,
+                    state_flat, book, u_out, status, scratch, st, x_next, rtol):
+    """Samples ``k0 ..`` of a closed loop on the discrete linear plant ``x+ = ad x + bd u``
+    (single input, no feedback noise), in place: ``x`` (N, nx) plant states, ``states`` (K, N, nx),
+    ``command`` and ``applied`` (K, N) as the closed loop records them (``applied[k] =
+    command[k - delay]``). Returns the first sample the caller must finish itself: one with a
+    controller to solve in Python (``status``), or whose next state fails the health check
+    (non-finite or beyond ``bound``); its inputs are in ``u_out``, not applied. ``k_total`` if none.
+    """
+    n, nx = x.shape
+    for k in range(k0, k_total):
+        for i in range(n):
+            for a in range(nx):
+                states[k, i, a] = x[i, a]
+        n_python = _step_kernel(k, x, ref, active, u_prev, layout, nu, k_flat, d_flat, h_flat,
+                                lo_flat, hi_flat, plan_flat, state_flat, book, u_out, status,
+                                scratch, st, rtol)
+        if n_python:
+            return k
+        ok = True
+        for i in range(n):
+            if delay == 0:
+                ua = u_out[i, 0]
+            else:
+                ua = command[k - delay, i] if k >= delay else 0.0
+            for a in range(nx):
+                s = bd[a, 0] * ua
+                for b in range(nx):
+                    s += ad[a, b] * x[i, b]
+                x_next[i, a] = s
+                if not abs(s) <= bound:
+                    ok = False
+        if not ok:
+            return k
+        for i in range(n):
+            command[k, i] = u_out[i, 0]
+            applied[k, i] = command[k - delay, i] if k >= delay else 0.0
+            for a in range(nx):
+                x[i, a] = x_next[i, a]
+    return k_total
+
+
 class MPCBatch:
     """The MPCs of one loop of a population, stepped together (see the module docstring).
 
@@ -244,19 +288,47 @@ class MPCBatch:
         controllers are zero. The returned array is reused by the next step."""
         if xm.__class__ is not np.ndarray or not xm.flags.c_contiguous or xm.dtype != np.float64:
             xm = np.ascontiguousarray(xm, dtype=float)
-        u, status = self._u, self._status
         n_python = _step_kernel(k, xm, ref, active, self.u_prev, self._layout, self.nu,
                                 self._k_flat, self._d_flat, self._h_flat, self._lo, self._hi,
-                                self._plan, self._state, self._book, u, status, self._scratch,
-                                self._st, self.rtol)
+                                self._plan, self._state, self._book, self._u, self._status,
+                                self._scratch, self._st, self.rtol)
         if n_python:
-            for i in np.flatnonzero(status == STEP_PYTHON):
-                m = self.mpcs[i]
-                if self.compiled[i]:
-                    u[i] = self._solve_in_python(i, k, xm[i], ref)
-                else:
-                    u[i] = m.solve(xm[i], ref[k + 1:k + 1 + m.horizon])
-        return u
+            self._finish(k, xm, ref)
+        return self._u
+
+    def _finish(self, k: int, xm: np.ndarray, ref: np.ndarray) -> None:
+        """Solve the controllers the kernel left to Python at sample ``k``."""
+        u = self._u
+        for i in np.flatnonzero(self._status == STEP_PYTHON):
+            m = self.mpcs[i]
+            if self.compiled[i]:
+                u[i] = self._solve_in_python(i, k, xm[i], ref)
+            else:
+                u[i] = m.solve(xm[i], ref[k + 1:k + 1 + m.horizon])
+
+    def rollout_linear(self, k: int, k_total: int, ad: np.ndarray, bd: np.ndarray, x: np.ndarray,
+                       active: np.ndarray, ref: np.ndarray, states: np.ndarray,
+                       command: np.ndarray, applied: np.ndarray, delay: int,
+                       bound: float) -> tuple[int, np.ndarray | None]:
+        """Run samples ``k ..`` of a closed loop on the discrete linear plant ``x+ = ad x + bd u``
+        (one input, states ``x`` (N, nx) C-contiguous, updated in place; no feedback noise) in one
+        compiled call, recording ``states`` (K, N, nx), ``command`` and ``applied`` (K, N) as the
+        closed loop does. Returns ``(k_stop, u)``: ``k_stop = k_total`` when done, else the first
+        sample the caller must finish (apply, health check) with the inputs ``u`` (N, nu) of
+        every controller (a controller solved in Python there, or a next state failing the
+        check: non-finite or beyond ``bound``)."""
+        if self.nu != 1:
+            raise ValueError("rollout_linear needs single-input controllers")
+        x_next = np.empty_like(x)
+        k_stop = _linear_rollout(k, k_total, delay, ad, bd, x, active, states, command, applied,
+                                 bound, ref, self.u_prev, self._layout, self.nu, self._k_flat,
+                                 self._d_flat, self._h_flat, self._lo, self._hi, self._plan,
+                                 self._state, self._book, self._u, self._status, self._scratch,
+                                 self._st, x_next, self.rtol)
+        if k_stop >= k_total:
+            return k_total, None
+        self._finish(k_stop, x, ref)
+        return k_stop, self._u
 
     def plan(self, i: int) -> np.ndarray | None:
         """Copy of the plan (Np_i, nu) of controller ``i``'s last successful step, or None."""
