@@ -72,9 +72,24 @@ def test_json_has_every_required_key_with_positive_finite_numbers(quick_run):
     assert machine["cpu_model"] and isinstance(machine["cores"], int) and machine["cores"] >= 1
     for lib in ("mujoco", "osqp", "numpy", "numba"):
         assert isinstance(versions[lib], str) and versions[lib]
+    for horizon in ("2", "10", "30"):  # the compiled route, replayed the same way
+        stats = doc["mpc_solve_us_compiled"][horizon]
+        assert _positive_finite(stats["median"]) and stats["p95"] >= stats["median"]
+        assert stats["replay_max_abs_diff"] < 1e-8
+        assert set(stats["paths"]) <= {"shortcut", "warm_active", "osqp"}
+    for name in ("heading", "depth"):
+        for key in ("mujoco_episode_batched_old_ms", "linear_episode_old_ms"):
+            assert _positive_finite(doc[name][key]), (name, key)
+    rows = doc["scaling"]["rows"]
+    assert [r["batch"] for r in rows] == [1, 10]  # --quick
+    assert all(_positive_finite(r["per_vehicle_ms"]) and _positive_finite(r["max_rss_mib"])
+               for r in rows)
+    assert math.isfinite(doc["scaling"]["memory_per_vehicle_kib"])
+    if "dask" in pop:  # only with dask[distributed] installed
+        assert _positive_finite(pop["dask"]["workers_2_s"])
     goals = {g["goal"] for g in doc["goals"]}
     assert goals == {"batched_over_floor", "batched_vs_naive", "linear_heading_ms",
-                     "workers_2_speedup"}
+                     "linear_depth_ms", "mpc_p95_np30_us", "workers_2_speedup"}
     assert all(isinstance(g["met"], bool) for g in doc["goals"])
     assert "goals:" in format_table(doc)
 

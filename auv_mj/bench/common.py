@@ -40,6 +40,8 @@ class BenchConfig:
     solve_replays: int  # replays of each recorded episode through a fresh MPC
     pool_repeats: int
     population: int = POPULATION
+    batch_sizes: tuple[int, ...] = (1, 10, 100, 1000)  # the scaling table (heading)
+    scaling_repeats: int = 3
     workers: int = 2
     seed: int = 0
     quick: bool = False
@@ -52,7 +54,8 @@ class BenchConfig:
     @staticmethod
     def quick_run() -> BenchConfig:
         return BenchConfig({"heading": 2.0, "depth": 2.0}, repeats=1, floor_repeats=3,
-                           naive_repeats=1, solve_replays=1, pool_repeats=1, quick=True)
+                           naive_repeats=1, solve_replays=1, pool_repeats=1, quick=True,
+                           batch_sizes=(1, 10), scaling_repeats=1)
 
 
 # ---- helpers ------------------------------------------------------------------------------------

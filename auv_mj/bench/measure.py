@@ -17,6 +17,7 @@ from auv_mj.bench.common import MPC_OPTIONS, MUJOCO, _timed
 from auv_mj.bench.naive import naive_episode
 from auv_mj.closedloop import (
     Controller,
+    MPCOptions,
     PlantOptions,
     baseline_controller,
     run_episode,
@@ -110,12 +111,14 @@ def episode_breakdown(scenario: Scenario, controllers: Sequence[Controller],
     conversion); ``other`` is set-up, measurement, bookkeeping and metrics.
     """
     from auv_mj.closedloop.adapters import LinearAdapter, MujocoAdapter
+    from auv_mj.control.batch import MPCBatch
     from auv_mj.control.mpc import MPC
     from auv_mj.plant.linear_plant import LinearPlant
 
     mujoco_plant = plant.kind == "mujoco"
     adapter = MujocoAdapter if mujoco_plant else LinearAdapter
-    targets = {"mpc_solve": [(MPC, "solve"), (MPC, "solve_preview")],
+    targets = {"mpc_solve": [(MPC, "solve"), (MPC, "solve_preview"), (MPCBatch, "step")],
+               "compiled_rollout": [(MPCBatch, "rollout_linear")],
                "plant_advance": [(adapter, "apply_and_advance")],
                "health_check": [(adapter, "check")],
                "plant_physics": [(MujocoPlant, "step") if mujoco_plant else (LinearPlant, "step")],
@@ -137,7 +140,8 @@ def episode_breakdown(scenario: Scenario, controllers: Sequence[Controller],
         MPC.reset = reset
     n = len(controllers)
     out: dict[str, Any] = {k: v / n * 1e3 for k, v in acc.items()}
-    out["other"] = total / n * 1e3 - out["mpc_solve"] - out["plant_advance"] - out["health_check"]
+    out["other"] = (total / n * 1e3 - out["mpc_solve"] - out["plant_advance"]
+                    - out["health_check"] - out["compiled_rollout"])
     out["total"] = total / n * 1e3
     mpcs = list(built.values())
     counts = np.sum([_path_counts(m) for m in mpcs], axis=0) if mpcs else np.zeros(len(MPC_PATHS))
@@ -166,13 +170,13 @@ def naive_breakdown(scenario: Scenario) -> dict[str, float]:
 
 
 def episode_seconds(scenario: Scenario, controllers: Sequence[Controller], plant: PlantOptions,
-                    repeats: int) -> tuple[list[float], dict[str, Any]]:
+                    repeats: int, mpc: MPCOptions = MPC_OPTIONS) -> tuple[list[float], dict[str, Any]]:
     """Wall time per episode (s) of ``run_episodes`` over ``controllers`` (one batch), and facts
     about the episodes (diverged runs, MPC solves and fallbacks) from the warm-up run."""
     facts: dict[str, Any] = {}
 
     def run() -> None:
-        results = run_episodes(scenario, list(controllers), plant=plant, mpc=MPC_OPTIONS)
+        results = run_episodes(scenario, list(controllers), plant=plant, mpc=mpc)
         if not facts:
             facts.update(diverged=sum(r.diverged for r in results),
                          mpc_solves=sum(r.mpc_solves for r in results),
@@ -243,6 +247,49 @@ def mpc_solve_samples(scenario: Scenario, horizon: int, replays: int) -> dict[st
                         continue
                     times.append(dt)
                     paths.append(_path_of(before, _path_counts(mpc)))
+            finally:
+                gc.enable()
+    return {"times": times, "paths": paths, "replay_max_abs_diff": mismatch,
+            "diverged": ep.diverged}
+
+
+def batch_solve_samples(scenario: Scenario, horizon: int, replays: int) -> dict[str, Any]:
+    """As :func:`mpc_solve_samples`, for the compiled route: every step of an
+    :class:`~auv_mj.control.batch.MPCBatch` of the one controller (the call the closed loop
+    makes per loop and sample) timed while replaying the same MuJoCo closed-loop episode."""
+    from auv_mj.control.batch import STEP_ACTIVE_SET, STEP_SHORTCUT, MPCBatch
+
+    base = baseline_controller(scenario)
+    gains = {p: dataclasses.replace(g, horizon=horizon) for p, g in base.gains.items()}
+    ep = run_episode(scenario, Controller(gains), plant=MUJOCO, mpc=MPC_OPTIONS)
+    model_speed = float(scenario.speed if MPC_OPTIONS.model_speed is None
+                        else MPC_OPTIONS.model_speed)
+    t_ref = np.arange(len(ep.t) + horizon + 1) * scenario.ts
+    names = {STEP_SHORTCUT: "shortcut", STEP_ACTIVE_SET: "warm_active"}
+    times: list[float] = []
+    paths: list[str] = []
+    mismatch = 0.0
+    active = np.ones(1, dtype=bool)
+    for p in scenario.planes:
+        model = mpc_model(p, model_speed, MPC_OPTIONS.model_method, scenario.ts)
+        batch = MPCBatch([build_mpc(model, gains[p], MPC_OPTIONS, p)])
+        ref = np.ascontiguousarray(scenario.loop(p).reference_states(t_ref))
+        states, cmd = ep.loops[p].states, ep.loops[p].command
+        xs = [np.ascontiguousarray(x[None, :]) for x in states]
+        for rep in range(replays + 1):
+            batch.reset(np.zeros(1))
+            gc.collect()
+            gc.disable()
+            try:
+                for k in range(len(xs)):
+                    t0 = time.perf_counter_ns()
+                    u = batch.step(k, xs[k], ref, active)
+                    dt = (time.perf_counter_ns() - t0) * 1e-9
+                    if rep == 0:
+                        mismatch = max(mismatch, abs(float(u[0, 0]) - float(cmd[k])))
+                        continue
+                    times.append(dt)
+                    paths.append(names.get(int(batch.last_status[0]), "osqp"))
             finally:
                 gc.enable()
     return {"times": times, "paths": paths, "replay_max_abs_diff": mismatch,

@@ -25,7 +25,9 @@ def format_table(out: Mapping[str, Any]) -> str:
               "mujoco_episode_batched_ms": "MuJoCo, batch of 20",
               "mujoco_episode_batched_same_ms": "MuJoCo, 20 x baseline",
               "linear_episode_ms": "linear episode", "linear_episode_batched_ms": "linear, batch of 20",
-              "naive_episode_ms": "naive reference"}
+              "naive_episode_ms": "naive reference",
+              "mujoco_episode_batched_old_ms": "batch of 20, old path",
+              "linear_episode_old_ms": "linear episode, old path"}
     for key, label in labels.items():
         row = f"{label:28}"
         for name in SCENARIOS:
@@ -33,6 +35,8 @@ def format_table(out: Mapping[str, Any]) -> str:
             t = r[key]
             row += f"{t:10.2f}{t / r['floor_ms']:11.2f}x{r['naive_episode_ms'] / t:13.1f}x"
         lines.append(row)
+    lines.append("(old path: MPCOptions(compiled=False), the per-controller MPC.solve of before "
+                 "issue 14, same run)")
     lines += ["", ("where the time goes, ms per episode (separate run with timers; plant = "
               "physics + read-out + commands):"),
               (f"{'':30}{'MPC':>8}{'plant':>8}{'physics':>9}{'readout':>9}{'checks':>8}"
@@ -44,7 +48,9 @@ def format_table(out: Mapping[str, Any]) -> str:
             b = out[name]["breakdown_ms"][kind]
             lines.append(f"{name + ': ' + label:30}{b['mpc_solve']:8.2f}{b['plant_advance']:8.2f}"
                          f"{b['plant_physics']:9.2f}{b['plant_readout']:9.2f}"
-                         f"{b['health_check']:8.2f}{b['other']:8.2f}{b['total']:8.2f}")
+                         f"{b['health_check']:8.2f}{b['other']:8.2f}{b['total']:8.2f}"
+                         + (f"  (compiled linear rollout, controller + plant: "
+                            f"{b['compiled_rollout']:.2f})" if b.get("compiled_rollout") else ""))
         b = out[name]["breakdown_ms"]["naive_episode"]
         lines.append(f"{name + ': naive reference':30}{b['mpc_solve']:8.2f}{'':>8}"
                      f"{b['force_callback']:9.2f}{'':>17}{b['other']:8.2f}{b['total']:8.2f}"
@@ -68,10 +74,15 @@ def format_table(out: Mapping[str, Any]) -> str:
             cells += f"{'-':>18}" if p is None else f"{p['fraction']:>9.0%} @{p['median']:6.1f} us"
         return cells
 
-    for h, s in out["mpc_solve_us"].items():
-        lines.append(f"{h:>4}  {'both':9}{s['median']:8.1f}{s['p95']:8.1f}   {path_cells(s)}")
-        for name, ss in s["by_scenario"].items():
-            lines.append(f"{'':4}  {name:9}{ss['median']:8.1f}{ss['p95']:8.1f}   {path_cells(ss)}")
+    for key, title in (("mpc_solve_us", "old path, MPC.solve"),
+                       ("mpc_solve_us_compiled", "compiled route, one MPCBatch.step; "
+                                                 "warm_active = the compiled active-set solver")):
+        lines.append(f"  ({title})")
+        for h, s in out[key].items():
+            lines.append(f"{h:>4}  {'both':9}{s['median']:8.1f}{s['p95']:8.1f}   {path_cells(s)}")
+            for name, ss in s["by_scenario"].items():
+                lines.append(f"{'':4}  {name:9}{ss['median']:8.1f}{ss['p95']:8.1f}   "
+                             f"{path_cells(ss)}")
     pop_key = next(k for k in out if k.startswith("population_"))
     p = out[pop_key]
     nkey = next(k for k in p if k.startswith("workers_") and k.endswith("_s")
@@ -81,7 +92,18 @@ def format_table(out: Mapping[str, Any]) -> str:
               f"  1 worker, one batch         {p['workers_1_s']:8.3f} s",
               f"  {nw} workers, one batch each  {p[nkey]:8.3f} s   speed-up {p['speedup']:.2f}x",
               f"  1 worker, the {nw} shares     {p['workers_1_split_s']:8.3f} s   "
-              + f"parallel speed-up {p['parallel_speedup_same_batches']:.2f}x",
+              + f"parallel speed-up {p['parallel_speedup_same_batches']:.2f}x"]
+    if "dask" in p:
+        d = p["dask"]
+        lines.append(f"  {nw}-worker Dask LocalCluster  {d[nkey]:8.3f} s   local pool / Dask "
+                     f"{d['local_pool_over_dask']:.2f}x (cluster start-up {d['startup_s']:.1f} s, "
+                     "excluded)")
+    sc = out["scaling"]
+    lines += ["", f"scaling, one MuJoCo model ({sc['scenario']}), a fresh process per batch:",
+              f"{'batch':>8}{'ms / vehicle':>14}{'peak RSS MiB':>14}"]
+    lines += [f"{r['batch']:>8}{r['per_vehicle_ms']:14.2f}{r['max_rss_mib']:14.1f}"
+              for r in sc["rows"]]
+    lines += [f"  memory per vehicle (slope of the peak RSS): {sc['memory_per_vehicle_kib']:.0f} KiB",
               "", "goals:"]
     for g in out["goals"]:
         cmp_ = "<=" if g["kind"] == "max" else ">="

@@ -25,6 +25,7 @@ from auv_mj.bench.common import (
 )
 from auv_mj.bench.measure import (
     _solve_stats,
+    batch_solve_samples,
     episode_breakdown,
     episode_seconds,
     floor_seconds,
@@ -33,16 +34,26 @@ from auv_mj.bench.measure import (
     naive_seconds,
 )
 from auv_mj.bench.population import population_seconds
-from auv_mj.closedloop import baseline_controller
+from auv_mj.bench.scaling import dask_seconds, scaling_table
+from auv_mj.closedloop import MPCOptions, baseline_controller
 
-#: The goals of the benchmark: (name, text).
+#: The goals of the benchmark (issue 14): (name, text, target, kind: "max" or "min").
 GOALS = (
-    ("batched_over_floor", "MuJoCo-plant episode amortised over a population of 20: <= 5x the floor"),
-    ("batched_vs_naive", ("MuJoCo-plant episode amortised over a population of 20: >= 20x "
-                          "faster than the naive reference")),
-    ("linear_heading_ms", "linear-plant episode, heading scenario: <= 3 ms"),
-    ("workers_2_speedup", "population of 20 on 2 workers: >= 1.8x the throughput of 1 worker"),
+    ("batched_over_floor", "MuJoCo-plant episode amortised over a population of 20: <= 1.8x the "
+                           "floor", 1.8, "max"),
+    ("batched_vs_naive", ("MuJoCo-plant episode amortised over a population of 20: >= 40x "
+                          "faster than the naive reference"), 40.0, "min"),
+    ("linear_heading_ms", "linear-plant episode, heading scenario (30 s): <= 1 ms", 1.0, "max"),
+    ("linear_depth_ms", "linear-plant episode, depth scenario (the paper's sine, 50 s): <= 3 ms",
+     3.0, "max"),
+    ("mpc_p95_np30_us", "MPC step at Np 30 on the replayed closed loops (compiled route): p95 "
+                        "<= 30 us", 30.0, "max"),
+    ("workers_2_speedup", "population of 20 on 2 workers: >= 1.8x the throughput of 1 worker",
+     1.8, "min"),
 )
+
+#: The per-controller path of before issue 14, measured beside the compiled one.
+OLD_PATH = MPCOptions(compiled=False)
 
 
 def machine_info() -> dict[str, Any]:
@@ -128,11 +139,15 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         _progress(quiet, f"{name}: linear episodes")
         li1, _ = episode_seconds(sc, base, LINEAR, cfg.repeats)
         lin, lin_facts = episode_seconds(sc, pop, LINEAR, cfg.repeats)
+        _progress(quiet, f"{name}: the same on the per-controller path (before issue 14)")
+        mjn_old, _ = episode_seconds(sc, pop, MUJOCO, cfg.repeats, OLD_PATH)
+        li1_old, _ = episode_seconds(sc, base, LINEAR, cfg.repeats, OLD_PATH)
         _progress(quiet, f"{name}: naive reference")
         naive = naive_seconds(sc, cfg.naive_repeats)
         raw = {"floor_ms": floor, "mujoco_episode_ms": mj1, "mujoco_episode_batched_ms": mjn,
                "mujoco_episode_batched_same_ms": mjsame, "linear_episode_ms": li1,
-               "linear_episode_batched_ms": lin, "naive_episode_ms": naive}
+               "linear_episode_batched_ms": lin, "naive_episode_ms": naive,
+               "mujoco_episode_batched_old_ms": mjn_old, "linear_episode_old_ms": li1_old}
         stats = {k: _stats(v, 1e3) for k, v in raw.items()}
         res: dict[str, Any] = {k: s[HEADLINE] for k, s in stats.items()}
         res["duration_s"] = sc.duration
@@ -140,7 +155,8 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         res["physics_steps"] = round(sc.duration / MUJOCO.timestep)
         fl, nv = res["floor_ms"], res["naive_episode_ms"]
         res["ratios"] = {k[:-3]: {"over_floor": res[k] / fl, "speedup_vs_naive": nv / res[k]}
-                         for k in (*_EPISODE_KEYS, "mujoco_episode_batched_same_ms")}
+                         for k in (*_EPISODE_KEYS, "mujoco_episode_batched_same_ms",
+                                   "mujoco_episode_batched_old_ms", "linear_episode_old_ms")}
         res["population"] = {"mujoco": mjn_facts, "linear": lin_facts,
                              "baseline_mujoco": mj1_facts,
                              "horizons": [c.gains[sc.planes[0]].horizon for c in pop]}
@@ -157,18 +173,12 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         out[name] = res
 
     _progress(quiet, "MPC solves")
-    solves: dict[str, Any] = {}
-    for h in HORIZONS:
-        times, paths, per_sc, mismatch = [], [], {}, 0.0
-        for name in SCENARIOS:
-            s = mpc_solve_samples(_scenario(name, cfg), h, cfg.solve_replays)
-            times += s["times"]
-            paths += s["paths"]
-            mismatch = max(mismatch, s["replay_max_abs_diff"])
-            per_sc[name] = _solve_stats(s["times"], s["paths"])
-        solves[str(h)] = {**_solve_stats(times, paths), "replay_max_abs_diff": mismatch,
-                          "by_scenario": per_sc}
-    out["mpc_solve_us"] = solves
+    out["mpc_solve_us"] = _solve_table(mpc_solve_samples, cfg)
+    out["mpc_solve_us_compiled"] = _solve_table(batch_solve_samples, cfg)
+
+    _progress(quiet, "scaling: MuJoCo batches of " + ", ".join(map(str, cfg.batch_sizes)))
+    out["scaling"] = scaling_table(_scenario("heading", cfg), cfg.batch_sizes, cfg.seed,
+                                   cfg.scaling_repeats)
 
     _progress(quiet, f"population of {cfg.population} on 1 and {cfg.workers} workers")
     sc = _scenario("heading", cfg)
@@ -186,32 +196,55 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         "pool_startup_s": pool["pool_startup_s"], "distinct_workers": pool["distinct_workers"],
         "detail": {k: _stats(pool[k]) for k in ("workers_1", key_n, "workers_1_split")},
     }
+    _progress(quiet, f"population of {cfg.population} on a {cfg.workers}-worker Dask cluster")
+    dask = dask_seconds(sc, sample_population(sc, cfg.population, cfg.seed), cfg.workers,
+                        cfg.pool_repeats)
+    if dask is not None:
+        t_dask = _stats(dask["seconds"])[HEADLINE]
+        out[f"population_{cfg.population}"]["dask"] = {
+            f"{key_n}_s": t_dask, "local_pool_over_dask": med[key_n] / t_dask,
+            "startup_s": dask["startup_s"], "detail": _stats(dask["seconds"])}
     out["goals"] = _goals(out, cfg)
     out["machine"]["loadavg_end"] = _loadavg()
     out["bench_seconds"] = time.perf_counter() - t_begin
     return out
 
 
+def _solve_table(sampler: Any, cfg: BenchConfig) -> dict[str, Any]:
+    """Solve-time statistics per horizon, both scenarios pooled and each alone."""
+    table: dict[str, Any] = {}
+    for h in HORIZONS:
+        times, paths, per_sc, mismatch = [], [], {}, 0.0
+        for name in SCENARIOS:
+            s = sampler(_scenario(name, cfg), h, cfg.solve_replays)
+            times += s["times"]
+            paths += s["paths"]
+            mismatch = max(mismatch, s["replay_max_abs_diff"])
+            per_sc[name] = _solve_stats(s["times"], s["paths"])
+        table[str(h)] = {**_solve_stats(times, paths), "replay_max_abs_diff": mismatch,
+                         "by_scenario": per_sc}
+    return table
+
+
 def _goals(out: Mapping[str, Any], cfg: BenchConfig) -> list[dict[str, Any]]:
     """Each goal with its measured value, the target, met or not and the margin (measured/target)."""
     pop = out[f"population_{cfg.population}"]
-    rows = []
-    texts = dict(GOALS)
+    values: list[tuple[str, str, float]] = []
     for name in SCENARIOS:
         r = out[name]["ratios"]["mujoco_episode_batched"]
-        rows.append({"goal": "batched_over_floor", "scenario": name, "measured": r["over_floor"],
-                     "target": 5.0, "kind": "max", "met": r["over_floor"] <= 5.0})
-        rows.append({"goal": "batched_vs_naive", "scenario": name,
-                     "measured": r["speedup_vs_naive"], "target": 20.0, "kind": "min",
-                     "met": r["speedup_vs_naive"] >= 20.0})
-    lin = out["heading"]["linear_episode_ms"]
-    rows.append({"goal": "linear_heading_ms", "scenario": "heading", "measured": lin, "target": 3.0,
-                 "kind": "max", "met": lin <= 3.0})
-    rows.append({"goal": "workers_2_speedup", "scenario": "heading", "measured": pop["speedup"],
-                 "target": 1.8, "kind": "min", "met": pop["speedup"] >= 1.8})
-    for row in rows:
-        row["text"] = texts[row["goal"]]
-        row["margin"] = row["measured"] / row["target"]
+        values += [("batched_over_floor", name, r["over_floor"]),
+                   ("batched_vs_naive", name, r["speedup_vs_naive"])]
+    values += [("linear_heading_ms", "heading", out["heading"]["linear_episode_ms"]),
+               ("linear_depth_ms", "depth", out["depth"]["linear_episode_ms"]),
+               ("mpc_p95_np30_us", "both", out["mpc_solve_us_compiled"]["30"]["p95"]),
+               ("workers_2_speedup", "heading", pop["speedup"])]
+    spec = {g[0]: g[1:] for g in GOALS}
+    rows = []
+    for goal, scenario, measured in values:
+        text, target, kind = spec[goal]
+        met = measured <= target if kind == "max" else measured >= target
+        rows.append({"goal": goal, "scenario": scenario, "measured": measured, "target": target,
+                     "kind": kind, "met": met, "text": text, "margin": measured / target})
     if cfg.quick:
         for row in rows:
             row["note"] = "quick run: shortened durations, not the benchmark"

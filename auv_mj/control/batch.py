@@ -266,6 +266,12 @@ class MPCBatch:
         return self._book[:, _N_ACTIVE].copy()
 
     @property
+    def last_status(self) -> np.ndarray:
+        """Route of each controller's last step (N,): STEP_SHORTCUT, STEP_ACTIVE_SET,
+        STEP_PYTHON (its own ``MPC.solve``), -1 (inactive)."""
+        return self._status.copy()
+
+    @property
     def iters(self) -> np.ndarray:
         """Active-set iterations of each controller's last compiled step (N,)."""
         return self._book[:, _ITERS].copy()

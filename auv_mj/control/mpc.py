@@ -233,7 +233,9 @@ class MPC(QPPath):
         self._qv = qp.q.copy()
         self._lv = np.clip(qp.l, -OSQP_INFTY, OSQP_INFTY)
         self._uv = np.clip(qp.u, -OSQP_INFTY, OSQP_INFTY)
-        self._solver = OsqpSession(np.triu(qp.P), self._qv, qp.C, self._lv, self._uv, self.settings)
+        self._solver_obj: OsqpSession | None = None  # the OSQP workspace, set up on first use
+        if settings:
+            _ = self._solver  # set up now: a bad setting is reported at construction
         self._box_lo = np.clip(self.u_min, -OSQP_INFTY, OSQP_INFTY)
         self._box_hi = np.clip(self.u_max, -OSQP_INFTY, OSQP_INFTY)
         self._w = np.empty(qp.data.shape[0])
@@ -264,6 +266,16 @@ class MPC(QPPath):
         else:
             self._sc = None
         self.reset()
+
+    @property
+    def _solver(self) -> OsqpSession:
+        """The OSQP workspace, set up on first use (a closed loop on the compiled route, see
+        :mod:`auv_mj.control.batch`, may never need it; setting it up is about 0.2 ms)."""
+        if self._solver_obj is None:
+            qp = self._qp
+            self._solver_obj = OsqpSession(np.triu(qp.P), self._qv, qp.C, self._lv, self._uv,
+                                           self.settings)
+        return self._solver_obj
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         """Pickle as the constructor arguments: an unpickled controller is freshly reset."""
