@@ -65,7 +65,7 @@ def floor_seconds(scenario: Scenario, repeats: int, plant: PlantOptions = MUJOCO
 
 
 @contextlib.contextmanager
-def _method_timers(targets: Mapping[str, Sequence[tuple[type, str]]]):
+def method_timers(targets: Mapping[str, Sequence[tuple[type, str]]]):
     """Accumulate the wall time (s) spent in methods, by name, while the block runs.
 
     Each name's ``(cls, attribute)`` methods (those that exist) are wrapped for the duration of the
@@ -132,7 +132,7 @@ def episode_breakdown(scenario: Scenario, controllers: Sequence[Controller],
 
     MPC.reset = collecting_reset
     try:
-        with _method_timers(targets) as acc:
+        with method_timers(targets) as acc:
             t0 = time.perf_counter()
             run_episodes(scenario, list(controllers), plant=plant, mpc=MPC_OPTIONS)
             total = time.perf_counter() - t0
@@ -159,7 +159,7 @@ def naive_breakdown(scenario: Scenario) -> dict[str, float]:
     from auv_mj.bench.naive import NaiveForces, NaiveMPC
 
     targets = {"mpc_solve": [(NaiveMPC, "solve")], "force_callback": [(NaiveForces, "__call__")]}
-    with _method_timers(targets) as acc:
+    with method_timers(targets) as acc:
         t0 = time.perf_counter()
         naive_episode(scenario, baseline_controller(scenario), plant=MUJOCO)
         total = time.perf_counter() - t0

@@ -99,10 +99,12 @@ def format_table(out: Mapping[str, Any]) -> str:
                      f"{d['local_pool_over_dask']:.2f}x (cluster start-up {d['startup_s']:.1f} s, "
                      "excluded)")
     sc = out["scaling"]
-    lines += ["", f"scaling, one MuJoCo model ({sc['scenario']}), a fresh process per batch:",
-              f"{'batch':>8}{'ms / vehicle':>14}{'peak RSS MiB':>14}"]
-    lines += [f"{r['batch']:>8}{r['per_vehicle_ms']:14.2f}{r['max_rss_mib']:14.1f}"
-              for r in sc["rows"]]
+    lines += ["", f"scaling, one MuJoCo model ({sc['scenario']}, {sc['duration_s']:g} s episodes), "
+                  "a fresh process per batch:",
+              f"{'batch':>8}{'ms / vehicle':>14}{'without build':>15}{'build s':>10}"
+              f"{'peak RSS MiB':>14}"]
+    lines += [f"{r['batch']:>8}{r['per_vehicle_ms']:14.2f}{r['per_vehicle_without_build_ms']:15.2f}"
+              f"{r['build_s']:10.2f}{r['max_rss_mib']:14.1f}" for r in sc["rows"]]
     lines += [f"  memory per vehicle (slope of the peak RSS): {sc['memory_per_vehicle_kib']:.0f} KiB",
               "", "goals:"]
     for g in out["goals"]:

@@ -4,7 +4,8 @@ stepping batches of 1 .. 1000 vehicles, and a 2-worker Dask cluster against the 
 Each batch size runs in its own fresh (spawned) process, so that its peak resident memory
 (``ru_maxrss``) belongs to that batch alone: memory per vehicle is the slope of the peak RSS over
 the batch size (least squares over the sizes measured), time per vehicle is the batch's episode
-wall time (minimum over repetitions after a warm-up run) divided by its size.
+wall time (minimum over repetitions, after a warm-up episode of one vehicle) divided by its size,
+with and without the model's construction (``MujocoPlant``, built by every ``run_episodes`` call).
 """
 
 from __future__ import annotations
@@ -21,39 +22,55 @@ from typing import Any
 import numpy as np
 
 from auv_mj.bench.common import MPC_OPTIONS, MUJOCO, _timed, sample_population
+from auv_mj.bench.measure import method_timers
 from auv_mj.closedloop import Controller, run_episodes
+from auv_mj.plant.mujoco_plant import MujocoPlant
 from auv_mj.scenarios import Scenario, scenario_from_dict
 
 #: Batch sizes of the scaling table.
 BATCH_SIZES = (1, 10, 100, 1000)
+#: Simulated time (s) of the scaling episodes.
+SCALING_DURATION = 2.0
 
 
 def _scaling_task(spec: Mapping[str, Any]) -> dict[str, Any]:
-    """In a fresh process: time ``repeats`` episodes of a batch, report the peak RSS (bytes)."""
+    """In a fresh process: after a warm-up episode of one vehicle (numba kernels loaded, caches
+    filled), time ``repeats`` episodes of the batch; report the peak RSS (bytes)."""
     sc = scenario_from_dict(spec["scenario"])
     ctrls = sample_population(sc, spec["size"], spec["seed"])
-    times = _timed(lambda: run_episodes(sc, ctrls, plant=MUJOCO, mpc=MPC_OPTIONS), spec["repeats"])
-    return {"size": spec["size"], "seconds": times,
+    warm = dataclasses.replace(sc, duration=1.0)
+    run_episodes(warm, ctrls[:1], plant=MUJOCO, mpc=MPC_OPTIONS)
+    with method_timers({"build": [(MujocoPlant, "__init__")]}) as acc:
+        times = _timed(lambda: run_episodes(sc, ctrls, plant=MUJOCO, mpc=MPC_OPTIONS),
+                       spec["repeats"], warmup=0)
+    return {"size": spec["size"], "seconds": times, "build_s": acc["build"] / len(times),
             "max_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
 
 
 def scaling_table(scenario: Scenario, sizes: Sequence[int] = BATCH_SIZES, seed: int = 0,
                   repeats: int = 3) -> dict[str, Any]:
-    """Per-vehicle episode time (ms) and peak memory for each batch size (one process each)."""
+    """Per-vehicle episode time (ms) and peak memory for each batch size (one process each);
+    ``scenario`` is shortened to :data:`SCALING_DURATION` (the cost per vehicle-sample is what is
+    compared)."""
+    scenario = dataclasses.replace(scenario, duration=min(scenario.duration, SCALING_DURATION))
     this = importlib.import_module("auv_mj.bench.scaling")
     ctx = multiprocessing.get_context("spawn")
     rows = []
     for size in sizes:
-        reps = max(1, repeats if size <= 100 else 1)
+        reps = max(1, repeats if size < 1000 else 1)
         with concurrent.futures.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
             r = pool.submit(this._scaling_task, {"scenario": scenario.to_dict(), "size": size,
                                                  "seed": seed, "repeats": reps}).result()
-        rows.append({"batch": size, "per_vehicle_ms": min(r["seconds"]) / size * 1e3,
-                     "repeats": reps, "max_rss_mib": r["max_rss_bytes"] / 2**20})
+        best = min(r["seconds"])
+        rows.append({"batch": size, "per_vehicle_ms": best / size * 1e3,
+                     "per_vehicle_without_build_ms": (best - r["build_s"]) / size * 1e3,
+                     "build_s": r["build_s"], "repeats": reps,
+                     "max_rss_mib": r["max_rss_bytes"] / 2**20})
     sz = np.array([r["batch"] for r in rows], dtype=float)
     rss = np.array([r["max_rss_mib"] for r in rows])
     slope = float(np.polyfit(sz, rss, 1)[0]) if len(rows) > 1 else float("nan")
-    return {"scenario": scenario.name, "rows": rows, "memory_per_vehicle_kib": slope * 1024}
+    return {"scenario": scenario.name, "duration_s": scenario.duration, "rows": rows,
+            "memory_per_vehicle_kib": slope * 1024}
 
 
 def _dask_task(spec: Mapping[str, Any]) -> dict[str, Any]:
