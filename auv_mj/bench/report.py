@@ -105,8 +105,15 @@ def format_table(out: Mapping[str, Any]) -> str:
               f"{'peak RSS MiB':>14}"]
     lines += [f"{r['batch']:>8}{r['per_vehicle_ms']:14.2f}{r['per_vehicle_without_build_ms']:15.2f}"
               f"{r['build_s']:10.2f}{r['max_rss_mib']:14.1f}" for r in sc["rows"]]
-    lines += [f"  memory per vehicle (slope of the peak RSS): {sc['memory_per_vehicle_kib']:.0f} KiB",
-              "", "goals:"]
+    lines.append(f"  memory per vehicle (slope of the peak RSS): "
+                 f"{sc['memory_per_vehicle_kib']:.0f} KiB")
+    d = out.get("do_mpc")
+    if d:
+        lines += ["", f"linear heading episode in do-mpc {d['do_mpc']} (IPOPT via CasADi "
+                      f"{d['casadi']}, set-up included): {d['seconds'] * 1e3:.0f} ms, "
+                      f"{d['over_auv_mj']:.0f}x auv_mj's ({d['over_auv_mj_old_path']:.0f}x the old "
+                      f"path); commands agree to {d['max_abs_command_diff_rad']:.1e} rad"]
+    lines += ["", "goals:"]
     for g in out["goals"]:
         cmp_ = "<=" if g["kind"] == "max" else ">="
         lines.append(f"  [{'met' if g['met'] else 'MISSED':6}] {g['goal']:20} {g['scenario']:8} "

@@ -23,6 +23,7 @@ from auv_mj.bench.common import (
     _stats,
     sample_population,
 )
+from auv_mj.bench.dompc import dompc_episode
 from auv_mj.bench.measure import (
     _solve_stats,
     batch_solve_samples,
@@ -204,6 +205,13 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         out[f"population_{cfg.population}"]["dask"] = {
             f"{key_n}_s": t_dask, "local_pool_over_dask": med[key_n] / t_dask,
             "startup_s": dask["startup_s"], "detail": _stats(dask["seconds"])}
+    _progress(quiet, "the linear heading episode in do-mpc (if installed)")
+    dompc = dompc_episode(_scenario("heading", cfg))
+    if dompc is not None:
+        dompc["over_auv_mj"] = dompc["seconds"] * 1e3 / out["heading"]["linear_episode_ms"]
+        dompc["over_auv_mj_old_path"] = (dompc["seconds"] * 1e3
+                                         / out["heading"]["linear_episode_old_ms"])
+    out["do_mpc"] = dompc
     out["goals"] = _goals(out, cfg)
     out["machine"]["loadavg_end"] = _loadavg()
     out["bench_seconds"] = time.perf_counter() - t_begin
