@@ -1,7 +1,7 @@
 """Tests of the batched, compiled MPC step (auv_mj.control.batch) and of the closed loop on it.
 
 The reference is today's per-controller path, kept callable: ``MPC.solve`` (shortcut, active-set
-warm path, OSQP + refinement) and ``run_episodes(..., mpc=MPCOptions(compiled=False))``.
+warm path, OSQP + refinement) and ``run_episodes(..., mpc=MPCOptions().per_controller())``.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from auv_mj.control import MPC
 from auv_mj.control.batch import MPCBatch
 from auv_mj.scenarios import PLANES, preset
 
-OLD = MPCOptions(compiled=False)
-NEW = MPCOptions(compiled=True)
+OLD = MPCOptions().per_controller()
+NEW = MPCOptions()
 LINEAR = PlantOptions(kind="linear", rpm_limit=4500.0)
 MUJOCO = PlantOptions(kind="mujoco", rpm_limit=4500.0)
 
@@ -175,7 +175,7 @@ def test_linear_rollout_exits_agree_with_the_per_controller_path(monkeypatch):
     scenario = preset("heading")
     ctrls = controllers(scenario, 3)
     rate = MPCOptions(du_max_rad=math.radians(1.0))
-    old = run_episodes(scenario, ctrls, plant=LINEAR, mpc=dataclasses.replace(rate, compiled=False))
+    old = run_episodes(scenario, ctrls, plant=LINEAR, mpc=rate.per_controller())
     new = run_episodes(scenario, ctrls, plant=LINEAR, mpc=rate)
     assert_same_results(old, new, rtol=0.0)
     delayed = dataclasses.replace(LINEAR, input_delay_steps=3)

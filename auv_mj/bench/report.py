@@ -35,8 +35,8 @@ def format_table(out: Mapping[str, Any]) -> str:
             t = r[key]
             row += f"{t:10.2f}{t / r['floor_ms']:11.2f}x{r['naive_episode_ms'] / t:13.1f}x"
         lines.append(row)
-    lines.append("(old path: MPCOptions(compiled=False), the per-controller MPC.solve of before "
-                 "issue 14, same run)")
+    lines.append("(old path: MPCOptions().per_controller(), the per-controller MPC.solve of "
+                 "before issue 14, same run)")
     lines += ["", ("where the time goes, ms per episode (separate run with timers; plant = "
               "physics + read-out + commands):"),
               (f"{'':30}{'MPC':>8}{'plant':>8}{'physics':>9}{'readout':>9}{'checks':>8}"

@@ -54,7 +54,7 @@ GOALS = (
 )
 
 #: The per-controller path of before issue 14, measured beside the compiled one.
-OLD_PATH = MPCOptions(compiled=False)
+OLD_PATH = MPCOptions().per_controller()
 
 
 def machine_info() -> dict[str, Any]:

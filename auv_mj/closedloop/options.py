@@ -10,7 +10,7 @@ import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -124,9 +124,13 @@ class MPCOptions:
     model. ``model_speed``: the speed the MPC's model assumes (None: the scenario's speed).
     ``osqp``: OSQP settings overrides. ``shortcut``: use the exact closed form when no constraint
     binds; ``active_set_warm``: try the previous step's active set (accepted only with a KKT
-    certificate) before OSQP (see :mod:`auv_mj.control.mpc`). ``compiled``: step the MPCs of a
-    loop of the whole population in one compiled call per sample (:mod:`auv_mj.control.batch`;
-    the same solutions to rounding error); False calls each controller's ``MPC.solve``.
+    certificate) before OSQP (see :mod:`auv_mj.control.mpc`).
+
+    A closed loop steps the MPCs of a loop of the whole population in one compiled call per sample
+    (:mod:`auv_mj.control.batch`; the same solutions to rounding error). :meth:`per_controller`
+    gives the same options on the per-controller path of before (each controller's
+    ``MPC.solve``), the reference of the tests. (A class attribute, not a field: the options an
+    experiment config records are the fields.)
     """
 
     fin_limit_rad: float = math.radians(20.0)
@@ -137,7 +141,21 @@ class MPCOptions:
     osqp: Mapping[str, Any] | None = None
     shortcut: bool = True
     active_set_warm: bool = True
-    compiled: bool = True
+    #: Whether a closed loop takes the compiled, batched route (see the class docstring).
+    compiled: ClassVar[bool] = True
+
+    def per_controller(self) -> PerControllerMPCOptions:
+        """These options on the per-controller path (``MPC.solve`` per controller and sample)."""
+        return PerControllerMPCOptions(**{f.name: getattr(self, f.name)
+                                          for f in dataclasses.fields(self)})
+
+
+@dataclasses.dataclass(frozen=True)
+class PerControllerMPCOptions(MPCOptions):
+    """:class:`MPCOptions` whose closed loop calls each controller's ``MPC.solve`` (the path of
+    before the compiled route; see :meth:`MPCOptions.per_controller`)."""
+
+    compiled: ClassVar[bool] = False
 
 
 @dataclasses.dataclass(frozen=True)
