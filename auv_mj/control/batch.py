@@ -16,6 +16,9 @@ compiled solver cannot certify or whose data is not finite, are solved by the co
 ``MPC.solve`` (OSQP with the refinement, the failure policy), with the batch's plan and previous
 input handed over first (:meth:`MPC.adopt`) and read back after.
 
+:meth:`MPCBatch.rollout_linear` runs whole stretches of a closed loop on the discrete linear plant
+(controller, input delay, plant, health check) in one compiled call (:func:`_linear_rollout`).
+
 Counters: each compiled step counts as a solve of the controller, as a shortcut
 (``n_shortcut``) or as an active-set step (``n_warm_active``); :meth:`MPCBatch.flush` adds them
 to the controllers (so ``n_shortcut + n_warm_active + n_osqp + n_fallbacks == n_solves`` holds).
@@ -31,7 +34,7 @@ import numpy as np
 from auv_mj.control.boxqp import SOLVED, solve_box_qp
 from auv_mj.control.mpc import MPC
 
-__all__ = ["MPCBatch"]
+__all__ = ["STEP_ACTIVE_SET", "STEP_PYTHON", "STEP_SHORTCUT", "MPCBatch"]
 
 #: Per-controller outcome of a compiled step.
 STEP_SHORTCUT, STEP_ACTIVE_SET, STEP_PYTHON = 0, 1, 2
