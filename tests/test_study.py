@@ -234,13 +234,18 @@ def _close(a, b, path: str = "") -> list[str]:
         return [d for i, (u, v) in enumerate(zip(a, b, strict=True))
                 for d in _close(u, v, f"{path}[{i}]")]
     if isinstance(a, float) and isinstance(b, (int, float)):
-        return [] if math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-300) else [f"{path}: {a} != {b}"]
+        # the compiled MPC route (control/batch.py) agrees with the per-controller route of
+        # b25f8e4 to 1e-9 relative in the metrics; an integral that was exactly 0 (a fin held at
+        # its limit: IAVU) comes out at ~1e-11 from the other QP solver's rounding
+        return ([] if math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
+                else [f"{path}: {a} != {b}"])
     return [] if a == b else [f"{path}: {a!r} != {b!r}"]
 
 
 def test_results_are_those_of_the_code_before_the_study_layer(tmp_path):
     """A tiny experiment, a tiny robustness study, a speed-family study (the rpm auto-raise) and
-    numeric linear models (their rpm limit) against the numbers commit b25f8e4 wrote."""
+    numeric linear models (their rpm limit) against the numbers commit b25f8e4 wrote (bit-identical
+    through the study layer; to 1e-9 since the compiled MPC route)."""
     expected = json.loads((ROOT / "tests" / "data" / "pre_refactor_b25f8e4.json").read_text())
     expected.pop("_about")
     out = tmp_path / "now.json"

@@ -108,12 +108,24 @@ def _merge(base: Any, over: Any) -> Any:
     return copy.deepcopy(over)
 
 
-def build_config(data: Mapping[str, Any], file: str, variant: str | None = None) -> ExperimentConfig:
-    """Validate plain data (one variant, already merged) into an :class:`ExperimentConfig`."""
+def experiment_name(value: Any, at: At, *, resolved: bool = False) -> str:
+    """A config's ``name``: a safe name; in a results folder's resolved ``config.yaml``
+    (``resolved``) also ``NAME/VARIANT``, two safe names, as a variant's folder records it."""
+    text = string(value, at)
+    parts = text.split("/", 1) if resolved else [text]
+    for part, what in zip(parts, ("experiment name", "variant name")):
+        safe_name(part, at, what)
+    return text
+
+
+def build_config(data: Mapping[str, Any], file: str, variant: str | None = None, *,
+                 resolved: bool = False) -> ExperimentConfig:
+    """Validate plain data (one variant, already merged) into an :class:`ExperimentConfig`;
+    ``resolved``: the data is a results folder's ``config.yaml`` (its name may carry the variant)."""
     at = At(file)
     m = mapping(data, at, TOP_KEYS - {"variants"},
                  required=("scenario", "plant", "search", "algorithms", "budget", "runs", "seed"))
-    name = (safe_name(m["name"], at.key(m, "name"), "experiment name") if "name" in m
+    name = (experiment_name(m["name"], at.key(m, "name"), resolved=resolved) if "name" in m
             else Path(file).stem)
     if variant:
         name = f"{name}/{variant}"

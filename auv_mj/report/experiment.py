@@ -43,7 +43,7 @@ def load_experiment_config(root: Path) -> ExperimentConfig:
     path = root / "config.yaml"
     if not path.exists():
         raise InputError(f"{root}: not an experiment folder (no config.yaml)")
-    return build_config(load_yaml(path), str(path))
+    return build_config(load_yaml(path), str(path), resolved=True)
 
 
 def cell(v: Any, digits: int = 4) -> str:
