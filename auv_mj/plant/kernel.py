@@ -20,10 +20,14 @@ Frames: MuJoCo world NWU and body FLU; the hydrodynamic model is FRD (see :mod:`
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Callable, Sequence
+from typing import Any
+
 import numba
 import numpy as np
 
-from auv_mj.vehicle.hydrodynamics import hydrodynamic_force
+from auv_mj.vehicle.hydrodynamics import hydrodynamic_force, parameter_rows
 
 N_ACT = 5  # activations per vehicle: delta_r, delta_s, delta_bp, delta_bs, n_rpm
 
@@ -136,3 +140,44 @@ def apply_vehicle_forces(qvel: np.ndarray, xmat: np.ndarray, act: np.ndarray,
         qfrc_applied[d0 + 3] = wrench[3]
         qfrc_applied[d0 + 4] = wrench[4]
         qfrc_applied[d0 + 5] = wrench[5]
+
+
+@dataclasses.dataclass(frozen=True)
+class ForceKernel:
+    """The compiled batched force kernel of one hydrodynamic model kind.
+
+    ``apply`` has the signature of :func:`apply_vehicle_forces`; ``rows(params_list)`` returns the
+    per-vehicle parameter rows ``(coef, const, stations)`` it reads; ``added_mass(params)`` the 6x6
+    added-mass matrix (FRD, about CO) solved with the dynamics; ``n_act`` the activations per
+    vehicle.
+    """
+
+    apply: Callable[..., None]
+    rows: Callable[[Sequence[Any]], tuple[np.ndarray, np.ndarray, np.ndarray]]
+    added_mass: Callable[[Any], np.ndarray]
+    n_act: int
+
+
+#: Force kernels by hydrodynamic model kind (the names of :mod:`auv_mj.vehicle.models`).
+KERNELS: dict[str, ForceKernel] = {}
+
+
+def register_kernel(name: str, kernel: ForceKernel) -> None:
+    """Register the force kernel of the model kind ``name``."""
+    if name in KERNELS:
+        raise ValueError(f"force kernel {name!r} is registered twice")
+    KERNELS[name] = kernel
+
+
+def force_kernel(name: str) -> ForceKernel:
+    """The force kernel of a model kind (every registered kind has one: tests/test_vehicles.py)."""
+    try:
+        return KERNELS[name]
+    except KeyError:
+        raise ValueError(f"no force kernel for the hydrodynamic model {name!r}; "
+                         f"registered: {sorted(KERNELS)}") from None
+
+
+register_kernel("healey_lienard", ForceKernel(
+    apply=apply_vehicle_forces, rows=parameter_rows,
+    added_mass=lambda params: params.added_mass_matrix(), n_act=N_ACT))

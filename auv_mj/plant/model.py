@@ -1,6 +1,7 @@
-"""Build MuJoCo models of one or many NPS AUV II vehicles from the MJCF asset.
+"""Build MuJoCo models of one or many vehicles from a vehicle's MJCF asset.
 
-The asset ``assets/npsauv2/npsauv2.xml`` holds the nominal vehicle. :func:`vehicle_spec` loads it and
+A vehicle's MJCF (:attr:`auv_mj.vehicle.Vehicle.mjcf`; the NPS AUV II's is
+``assets/npsauv2/npsauv2.xml``) holds the nominal vehicle. :func:`vehicle_spec` loads it and
 writes a :class:`~auv_mj.vehicle.constants.VehicleParams` into it (mass, CG, inertia about the CG,
 fin limit and servo lag, propeller limit and lag), so perturbed vehicles are built from the same file.
 :func:`build_batch` attaches ``N`` such vehicles (independent free bodies, no contacts) to one world,
@@ -19,8 +20,10 @@ import numpy as np
 
 from auv_mj.vehicle.constants import VehicleParams
 from auv_mj.vehicle.frames import FLIP
+from auv_mj.vehicle.loader import asset_root
 
-ASSET_DIR = Path(__file__).resolve().parents[2] / "assets" / "npsauv2"
+#: The NPS AUV II's asset folder (package data).
+ASSET_DIR = asset_root() / "npsauv2"
 VEHICLE_XML = ASSET_DIR / "npsauv2.xml"
 SCENE_XML = ASSET_DIR / "scene.xml"
 
@@ -80,9 +83,11 @@ def vehicle_prefix(i: int) -> str:
 
 
 def build_batch(params: Sequence[VehicleParams], *, timestep: float = 0.05,
-                integrator: str = "RK4") -> tuple[mujoco.MjModel, BatchLayout]:
-    """Compile a model holding ``len(params)`` independent vehicles.
+                integrator: str = "RK4", xml_path: Path = VEHICLE_XML,
+                actuators: Sequence[str] = ACTUATORS) -> tuple[mujoco.MjModel, BatchLayout]:
+    """Compile a model holding ``len(params)`` independent vehicles from the MJCF ``xml_path``.
 
+    ``actuators`` are the MJCF actuator names in the order the plant reads activations.
     ``timestep`` is the physics step (s); ``integrator`` a MuJoCo integrator name (``"RK4"``,
     ``"Euler"``, ...). Auto-reset on bad accelerations is disabled so that one diverging vehicle does
     not reset the others: the plant detects and freezes it instead.
@@ -93,8 +98,8 @@ def build_batch(params: Sequence[VehicleParams], *, timestep: float = 0.05,
     if not timestep > 0.0:
         raise ValueError(f"timestep must be positive, got {timestep}")
     world = mujoco.MjSpec()
-    world.modelname = f"npsauv2_x{len(plist)}"
-    first = vehicle_spec(plist[0])
+    world.modelname = f"{Path(xml_path).stem}_x{len(plist)}"
+    first = vehicle_spec(plist[0], xml_path)
     world.option.timestep = timestep
     world.option.integrator = _integrator(integrator)
     world.option.gravity = first.option.gravity
@@ -105,13 +110,13 @@ def build_batch(params: Sequence[VehicleParams], *, timestep: float = 0.05,
     world.compiler.fusestatic = True
     world.compiler.degree = False
     for i, p in enumerate(plist):
-        spec = first if i == 0 else vehicle_spec(p)
+        spec = first if i == 0 else vehicle_spec(p, xml_path)
         spec.option.timestep = timestep  # the world's options rule; avoid an attach conflict
         spec.option.integrator = world.option.integrator
         frame = world.worldbody.add_frame()
         frame.attach_body(spec.body(HULL_BODY), vehicle_prefix(i), "")
     model = world.compile()
-    return model, _layout(model, len(plist))
+    return model, _layout(model, len(plist), tuple(actuators))
 
 
 def _integrator(name: str) -> int:
@@ -124,18 +129,18 @@ def _integrator(name: str) -> int:
         raise ValueError(f"unknown integrator {name!r}; expected one of {sorted(table)}") from None
 
 
-def _layout(model: mujoco.MjModel, n: int) -> BatchLayout:
+def _layout(model: mujoco.MjModel, n: int, actuators: tuple[str, ...]) -> BatchLayout:
     body, qpos, dof, act, ctrl = (np.empty(n, dtype=np.int64) for _ in range(5))
     for i in range(n):
         pre = vehicle_prefix(i)
         body[i] = model.body(pre + HULL_BODY).id
         joint = model.joint(pre + ROOT_JOINT)
         qpos[i], dof[i] = joint.qposadr[0], joint.dofadr[0]
-        ids = [model.actuator(pre + a).id for a in ACTUATORS]
-        if ids != list(range(ids[0], ids[0] + len(ACTUATORS))):
+        ids = [model.actuator(pre + a).id for a in actuators]
+        if ids != list(range(ids[0], ids[0] + len(actuators))):
             raise RuntimeError("vehicle actuators are not consecutive")
         adr = [int(model.actuator_actadr[j]) for j in ids]
-        if adr != list(range(adr[0], adr[0] + len(ACTUATORS))):
+        if adr != list(range(adr[0], adr[0] + len(actuators))):
             raise RuntimeError("vehicle activations are not consecutive")
         act[i], ctrl[i] = adr[0], ids[0]
     return BatchLayout(body=body, qpos=qpos, dof=dof, act=act, ctrl=ctrl)

@@ -21,11 +21,11 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from auv_mj.plant.kernel import apply_vehicle_forces
+from auv_mj.plant.kernel import force_kernel
 from auv_mj.plant.model import build_batch, rigid_mass_matrices
-from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
+from auv_mj.vehicle.constants import VehicleParams
 from auv_mj.vehicle.frames import FLIP, FLIP6, euler_to_matrix, flip_rotation, matrix_to_euler
-from auv_mj.vehicle.hydrodynamics import parameter_rows
+from auv_mj.vehicle.loader import Vehicle, load
 
 DEFAULT_TIMESTEP = 0.05
 """Default physics step (s)."""
@@ -53,13 +53,14 @@ class PlantState:
 class _ForceHook:
     """Binds one plant's arrays to the kernel; called by the dispatcher for that plant's MjData."""
 
-    __slots__ = ("args", "__weakref__")
+    __slots__ = ("apply", "args", "__weakref__")
 
-    def __init__(self, args: tuple):
+    def __init__(self, apply, args: tuple):
+        self.apply = apply
         self.args = args
 
     def __call__(self) -> None:
-        apply_vehicle_forces(*self.args)
+        self.apply(*self.args)
 
 
 FORCE_HOOKS: weakref.WeakValueDictionary[int, _ForceHook] = weakref.WeakValueDictionary()
@@ -89,26 +90,38 @@ class _callback_installed:
 
 
 class MujocoPlant:
-    """A population of independent NPS AUV II vehicles in one MuJoCo model.
+    """A population of independent vehicles of one kind in one MuJoCo model.
 
     Parameters
     ----------
     params:
-        One :class:`VehicleParams` for every vehicle, or a sequence with one per vehicle (perturbed
-        populations). ``n_vehicles`` replicates a single ``params``.
+        One parameter set for every vehicle, or a sequence with one per vehicle (perturbed
+        populations); default: ``vehicle.params``. ``n_vehicles`` replicates a single ``params``.
     timestep:
         Physics step (s). Default 0.05 s with MuJoCo's RK4 (two steps per 0.1 s control sample): the
         forces are re-evaluated at every RK4 stage; against a tight ODE reference the plant is
         accurate to ~1e-4 deg and ~1e-5 m over 40 s at this step (tests/test_plant_reference.py).
     current_ned:
         Constant water velocity in NED (m/s): (3,) for all vehicles or (N, 3).
+    vehicle:
+        The vehicle (:func:`auv_mj.vehicle.load`): its MJCF, actuators and hydrodynamic model kind,
+        whose registered force kernel the plant runs (default: the NPS AUV II).
     """
 
-    def __init__(self, params: VehicleParams | Sequence[VehicleParams] = NPS_AUV_II,
+    def __init__(self, params: VehicleParams | Sequence[VehicleParams] | None = None,
                  n_vehicles: int | None = None, *, timestep: float = DEFAULT_TIMESTEP,
                  integrator: str = "RK4",
-                 current_ned: Sequence[float] | np.ndarray | None = None):
-        if isinstance(params, VehicleParams):
+                 current_ned: Sequence[float] | np.ndarray | None = None,
+                 vehicle: Vehicle | None = None):
+        self.vehicle = load() if vehicle is None else vehicle
+        kernel = force_kernel(self.vehicle.model)
+        if len(self.vehicle.actuators) != kernel.n_act:
+            raise ValueError(f"vehicle {self.vehicle.name}: the {self.vehicle.model} kernel reads "
+                             f"{kernel.n_act} actuators, the vehicle file lists "
+                             f"{len(self.vehicle.actuators)}")
+        if params is None:
+            params = self.vehicle.params
+        if not isinstance(params, Sequence):
             plist = [params] * (1 if n_vehicles is None else int(n_vehicles))
         else:
             plist = list(params)
@@ -117,23 +130,25 @@ class MujocoPlant:
         if not plist:
             raise ValueError("n_vehicles must be at least 1")
         self.params: tuple[VehicleParams, ...] = tuple(plist)
-        self.model, self.layout = build_batch(plist, timestep=timestep, integrator=integrator)
+        self.model, self.layout = build_batch(plist, timestep=timestep, integrator=integrator,
+                                              xml_path=self.vehicle.mjcf,
+                                              actuators=self.vehicle.actuator_names)
         self.data = mujoco.MjData(self.model)
         n = len(plist)
         self._active = np.ones(n, dtype=np.bool_)
         self._current = np.zeros((n, 3))
         self.hydro_force = np.zeros((n, 6))  # last hydrodynamic force (FRD), for diagnostics
-        coef, const, stations = parameter_rows(plist)
+        coef, const, stations = kernel.rows(plist)
         if all(p == plist[0] for p in plist):
             coef, const = coef[:1].copy(), const[:1].copy()
         m_rb = rigid_mass_matrices(self.model, self.layout)
-        m_a = np.stack([p.added_mass_matrix() * np.outer(FLIP6, FLIP6) for p in plist])
+        m_a = np.stack([kernel.added_mass(p) * np.outer(FLIP6, FLIP6) for p in plist])
         self.mass_matrix_flu = m_rb + m_a
         m_inv = np.linalg.inv(self.mass_matrix_flu)
         buoyancy = np.array([p.buoyancy for p in plist])
         r_b = np.stack([FLIP * np.asarray(p.r_b, dtype=float) for p in plist])
         d = self.data
-        self._hook = _ForceHook((
+        self._hook = _ForceHook(kernel.apply, (
             d.qvel, d.xmat, d.act, d.qfrc_bias, d.qfrc_applied,
             self.layout.body, self.layout.dof, self.layout.act,
             coef, const, stations, m_rb, m_a, m_inv, buoyancy, r_b, self._current,

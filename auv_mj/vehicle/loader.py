@@ -1,0 +1,183 @@
+"""A vehicle = an asset folder: the MJCF, a scene, a README and a vehicle file naming its model.
+
+``assets/<name>/`` (shipped inside the package as ``auv_mj/assets/<name>/``; the top-level
+``assets`` folder of the source tree is a link to it) holds:
+
+* ``<name>.xml``: the MJCF of the vehicle alone (rigid body, display geometry, actuators);
+* ``scene.xml``: the vehicle in open water with a keyframe;
+* ``<name>.yaml``: the vehicle file: ``name``, ``description``, ``mjcf``, ``scene``, ``model`` (the
+  hydrodynamic model kind, :mod:`auv_mj.vehicle.models`), ``design_speed`` (m/s), ``actuators`` (the
+  MJCF actuator names in activation order, each a ``fin`` serving the ``heading`` or ``depth``
+  plane, or a ``propeller``) and ``parameters`` (every parameter of the model kind, with units in
+  the comments);
+* ``README.md`` (the source of every number) and ``LICENSE.md`` (the terms of the data).
+
+:func:`load` takes a name of a shipped vehicle, a folder or a vehicle file, and returns one
+:class:`Vehicle`. Bad files raise :class:`~auv_mj.errors.InputError` naming the file and the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from auv_mj.errors import InputError
+from auv_mj.vehicle.models import HydroModel, exact_keys, model_kind, number
+
+#: The vehicle used when none is named.
+DEFAULT_VEHICLE = "npsauv2"
+
+#: Planes a fin can serve (the loops of the controllers).
+FIN_PLANES = ("heading", "depth")
+ACTUATOR_KINDS = ("fin", "propeller")
+_KEYS = ("name", "description", "mjcf", "scene", "model", "design_speed", "actuators", "parameters")
+
+
+def asset_root() -> Path:
+    """The folder of the shipped vehicles (package data ``auv_mj/assets``)."""
+    return Path(str(resources.files("auv_mj").joinpath("assets")))
+
+
+def shipped_vehicles() -> tuple[str, ...]:
+    """Names of the vehicles shipped with the package."""
+    root = asset_root()
+    return tuple(sorted(p.name for p in root.iterdir() if (p / f"{p.name}.yaml").is_file()))
+
+
+@dataclasses.dataclass(frozen=True)
+class Actuator:
+    """One MJCF actuator: ``name``, ``kind`` (``fin`` | ``propeller``), ``plane`` of a fin."""
+
+    name: str
+    kind: str
+    plane: str | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class Vehicle:
+    """One vehicle: its asset files, its hydrodynamic model kind and parameters, its actuators.
+
+    ``params`` is the parameter object of the model kind (for ``healey_lienard`` a
+    :class:`~auv_mj.vehicle.constants.VehicleParams`); ``design_speed`` in m/s; ``mjcf`` and
+    ``scene`` are absolute paths.
+    """
+
+    name: str
+    description: str
+    folder: Path
+    mjcf: Path
+    scene: Path
+    model: str
+    design_speed: float
+    actuators: tuple[Actuator, ...]
+    params: Any
+
+    @property
+    def kind(self) -> HydroModel:
+        """The registered hydrodynamic model kind."""
+        return model_kind(self.model)
+
+    @property
+    def actuator_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.actuators)
+
+    def fins(self, plane: str | None = None) -> tuple[int, ...]:
+        """Activation indices of the fins (of one ``plane`` if given)."""
+        return tuple(i for i, a in enumerate(self.actuators)
+                     if a.kind == "fin" and (plane is None or a.plane == plane))
+
+    def parameter_groups(self) -> Mapping[str, tuple[str, ...]]:
+        """The model kind's named coefficient groups (perturbation families)."""
+        return self.kind.parameter_groups()
+
+    def rpm_for_speed(self, speed: float) -> float:
+        """Steady propeller speed (rpm) for a surge speed (m/s) through the water."""
+        return self.params.rpm_for_speed(speed)
+
+    def with_params(self, params: Any) -> Vehicle:
+        """The same asset with other (e.g. perturbed) parameters."""
+        return dataclasses.replace(self, params=params)
+
+
+def load(source: str | Path = DEFAULT_VEHICLE) -> Vehicle:
+    """The vehicle named ``source`` (a shipped one), or from a folder or a vehicle file (YAML)."""
+    return _load(str(source))
+
+
+@functools.lru_cache(maxsize=16)
+def _load(source: str) -> Vehicle:
+    path = Path(source)
+    if path.is_dir():
+        file = path / f"{path.name}.yaml"
+        if not file.is_file():
+            found = sorted(p.name for p in path.glob("*.yaml"))
+            if len(found) != 1:
+                raise InputError(f"vehicle {source}: the folder needs its vehicle file "
+                                 f"{path.name}.yaml (or exactly one .yaml file)")
+            file = path / found[0]
+    elif path.suffix in (".yaml", ".yml") and path.is_file():
+        file = path
+    elif "/" not in source and (asset_root() / source / f"{source}.yaml").is_file():
+        file = asset_root() / source / f"{source}.yaml"
+    else:
+        raise InputError(f"vehicle {source!r}: neither a shipped vehicle "
+                         f"({', '.join(shipped_vehicles())}) nor a vehicle folder or file")
+    return read_vehicle_file(file.resolve())
+
+
+def read_vehicle_file(file: Path) -> Vehicle:
+    """Parse and validate one vehicle file; relative ``mjcf``/``scene`` are next to it."""
+    where = str(file)
+    try:
+        data = yaml.safe_load(file.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise InputError(f"{where}: cannot read the vehicle file ({exc.__class__.__name__}: "
+                         f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
+    data = exact_keys(data, _KEYS, where)
+    for key in ("name", "description", "mjcf", "scene", "model"):
+        if not isinstance(data[key], str) or not data[key]:
+            raise InputError(f"{where}: {key} must be a non-empty string")
+    kind = model_kind(data["model"], f"{where}: model")
+    files = {}
+    for key in ("mjcf", "scene"):
+        p = file.parent / data[key]
+        if not p.is_file():
+            raise InputError(f"{where}: {key}: no such file {p}")
+        files[key] = p
+    return Vehicle(
+        name=data["name"], description=data["description"], folder=file.parent,
+        mjcf=files["mjcf"], scene=files["scene"], model=data["model"],
+        design_speed=number(data["design_speed"], f"{where}: design_speed", positive=True),
+        actuators=_actuators(data["actuators"], f"{where}: actuators"),
+        params=kind.parse(data["parameters"], f"{where}: parameters"))
+
+
+def _actuators(raw: Any, where: str) -> tuple[Actuator, ...]:
+    if not isinstance(raw, list) or not raw:
+        raise InputError(f"{where}: must be a non-empty list of {{name, kind[, plane]}}")
+    out = []
+    for i, item in enumerate(raw):
+        at = f"{where}[{i}]"
+        if not isinstance(item, Mapping) or "name" not in item or "kind" not in item:
+            raise InputError(f"{at}: needs name and kind")
+        unknown = set(item) - {"name", "kind", "plane"}
+        if unknown:
+            raise InputError(f"{at}: unknown key(s) {', '.join(sorted(map(str, unknown)))}")
+        kind, plane = item["kind"], item.get("plane")
+        if kind not in ACTUATOR_KINDS:
+            raise InputError(f"{at}: kind must be one of {list(ACTUATOR_KINDS)}, got {kind!r}")
+        if kind == "fin" and plane not in FIN_PLANES:
+            raise InputError(f"{at}: a fin's plane must be one of {list(FIN_PLANES)}, got {plane!r}")
+        if kind == "propeller" and plane is not None:
+            raise InputError(f"{at}: a propeller serves no plane")
+        out.append(Actuator(str(item["name"]), kind, plane))
+    names = [a.name for a in out]
+    if len(set(names)) != len(names):
+        raise InputError(f"{where}: actuator names repeat: {names}")
+    return tuple(out)
