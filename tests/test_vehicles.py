@@ -155,3 +155,21 @@ def test_a_wheel_contains_the_assets_and_loads_them(tmp_path):
     assert run.returncode == 0, run.stderr[-2000:]
     module_file, mjcf = run.stdout.split()
     assert module_file.startswith(str(site)) and mjcf.startswith(str(site))
+
+
+@pytest.mark.parametrize("name", shipped_vehicles())
+def test_every_shipped_vehicle_has_its_keyframe_at_the_design_speed(name):
+    """The vehicle MJCF's first keyframe: level, at u = design speed, propeller at its steady rpm."""
+    import mujoco
+
+    v = load(name)
+    model = mujoco.MjModel.from_xml_path(str(v.mjcf))
+    assert model.nkey >= 1
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    assert data.qvel[0] == pytest.approx(v.design_speed, abs=1e-9)
+    assert np.allclose(data.qvel[1:], 0.0) and np.allclose(data.qpos[3:7], [1, 0, 0, 0])
+    prop = v.actuator_names.index("propeller")
+    assert data.act[prop] == pytest.approx(v.rpm_for_speed(v.design_speed), abs=1e-3)
+    assert (v.folder / "scene.xml").is_file() and (v.folder / "README.md").is_file()
+    assert (v.folder / "LICENSE.md").is_file()

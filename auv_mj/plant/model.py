@@ -43,6 +43,8 @@ def _flu_inertia_about_cg(params: VehicleParams) -> np.ndarray:
 def vehicle_spec(params: VehicleParams, xml_path: Path = VEHICLE_XML) -> mujoco.MjSpec:
     """The vehicle MJCF as a spec, with ``params`` written into its inertial and actuators."""
     spec = mujoco.MjSpec.from_file(str(xml_path))
+    for key in list(spec.keys):  # the file's keyframe is for the viewer; a batch sets its state
+        spec.delete(key)
     hull = spec.body(HULL_BODY)
     inertia = _flu_inertia_about_cg(params)
     hull.mass = params.mass

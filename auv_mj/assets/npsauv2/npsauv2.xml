@@ -93,4 +93,11 @@
     <general name="bow_plane_starboard" class="fin" site="bow_plane_starboard"/>
     <general name="propeller" class="propeller" site="propeller"/>
   </actuator>
+
+  <!-- cruise: 20 m depth (z = -20 in NWU), the design speed 1.8288 m/s, the propeller at its steady
+       1455.3 rpm = 1.8288 / 0.012 rad/s (the batch models drop keyframes and set their own state) -->
+  <keyframe>
+    <key name="cruise" qpos="0 0 -20 1 0 0 0" qvel="1.8288 0 0 0 0 0"
+         act="0 0 0 0 1455.3128" ctrl="0 0 0 0 1455.3128"/>
+  </keyframe>
 </mujoco>

@@ -1,7 +1,7 @@
 <!--
   NPS AUV II in open water: includes the vehicle (npsauv2.xml) and adds light, a sea surface at
   z = 0 and a sea floor at 60 m depth (display only: contacts are disabled in the vehicle model).
-  MuJoCo world frame NWU (z up): a depth of 20 m is z = -20. The keyframe "cruise" starts the
+  MuJoCo world frame NWU (z up): a depth of 20 m is z = -20. The keyframe "cruise" (in npsauv2.xml) starts the
   vehicle at 20 m depth at the design speed 1.8288 m/s with the propeller at its steady 1455.3 rpm.
 
   python -m mujoco.viewer --mjcf=assets/npsauv2/scene.xml
@@ -35,9 +35,4 @@
           contype="0" conaffinity="0"/>
     <camera name="chase" mode="targetbody" target="hull" pos="-4 -7 -18"/>
   </worldbody>
-
-  <keyframe>
-    <key name="cruise" qpos="0 0 -20 1 0 0 0" qvel="1.8288 0 0 0 0 0"
-         act="0 0 0 0 1455.3128" ctrl="0 0 0 0 1455.3128"/>
-  </keyframe>
 </mujoco>
