@@ -73,14 +73,25 @@ def _check_workers(workers: int | None) -> int | None:
     return capped
 
 
+def _add_vehicle(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--vehicle", default="npsauv2",
+                   help="a shipped vehicle (npsauv2) or a vehicle folder / file (default npsauv2)")
+
+
+def _vehicle(args: argparse.Namespace):
+    """The vehicle of ``--vehicle`` (an InputError names a bad name, folder or file)."""
+    from auv_mj.vehicle import load
+
+    return load(args.vehicle)
+
+
 # ---- simulate --------------------------------------------------------------------------------------
 def _add_simulate(p: argparse.ArgumentParser) -> None:
     p.add_argument("--inputs", required=True, help="CSV with t,delta_r,delta_s,delta_bp,delta_bs,n_rpm")
     p.add_argument("--out", required=True, help="output CSV (one row per input row time)")
-    from auv_mj.vehicle.constants import DESIGN_SPEED  # light: numpy only
-
-    p.add_argument("--u0", type=_finite, default=DESIGN_SPEED,
-                   help=f"initial surge speed, m/s ({DESIGN_SPEED})")
+    _add_vehicle(p)
+    p.add_argument("--u0", type=_finite, default=None,
+                   help="initial surge speed, m/s (the vehicle's design speed: 1.8288 for npsauv2)")
     p.add_argument("--z0", type=_finite, default=20.0, help="initial depth, m (20)")
     p.add_argument("--dt", type=_finite, default=None, help="largest physics step, s (0.05)")
     p.add_argument("--current", default="0,0,0", help="ocean current VN,VE,VD in m/s (0,0,0)")
@@ -90,14 +101,15 @@ def _add_simulate(p: argparse.ArgumentParser) -> None:
 def _run_simulate(args: argparse.Namespace) -> int:
     from auv_mj.openloop import read_inputs, simulate_open_loop, with_rpm_limit, write_states
     from auv_mj.plant.mujoco_plant import DEFAULT_TIMESTEP
-    from auv_mj.vehicle.constants import NPS_AUV_II
 
+    vehicle = _vehicle(args)
     current = _floats(args.current, 3, "--current")
-    params = with_rpm_limit(NPS_AUV_II, args.rpm_limit)
+    params = with_rpm_limit(vehicle.params, args.rpm_limit)
     check_output_file(args.out, "--out", inputs=[args.inputs])
     t, commands = read_inputs(args.inputs)
     states, warnings = simulate_open_loop(
-        t, commands, u0=args.u0, z0=args.z0, current_ned=current, params=params,
+        t, commands, u0=vehicle.design_speed if args.u0 is None else args.u0, z0=args.z0,
+        current_ned=current, params=params, vehicle=vehicle,
         max_step=DEFAULT_TIMESTEP if args.dt is None else args.dt)
     write_states(args.out, t, states)
     if warnings:
@@ -113,6 +125,7 @@ def _add_linearize(p: argparse.ArgumentParser) -> None:
     p.add_argument("--u0", type=_finite, required=True, help="surge speed, m/s")
     p.add_argument("--ts", type=_finite, default=None, help="sample time for the ZOH Ad, Bd, s")
     p.add_argument("--method", choices=["analytic", "numeric"], default="analytic")
+    _add_vehicle(p)
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
 
 
@@ -125,7 +138,8 @@ def _run_linearize(args: argparse.Namespace) -> int:
     check_speed(args.u0, "--u0")
     if args.ts is not None and not args.ts > 0.0:
         raise InputError(f"--ts must be positive, got {args.ts}")
-    model = linear_model(args.plane, args.u0, method=args.method, ts=args.ts)
+    model = linear_model(args.plane, args.u0, method=args.method, ts=args.ts,
+                         vehicle=_vehicle(args))
     print(json_text(model.to_dict(), indent=None if args.json else 2))
     return 0
 
@@ -136,6 +150,7 @@ def _add_evaluate(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--scenario", required=True, choices=sorted(PRESETS))
     p.add_argument("--plant", choices=["linear", "mujoco"], default="linear")
+    _add_vehicle(p)
     p.add_argument("--q", help="diag(Q): 3 (heading), 4 (depth) or 7 (combined: steering, then "
                    "diving) comma-separated values; default: the non-optimised baseline")
     p.add_argument("--r", help="diag(R): 1 value per loop (combined: 2)")
@@ -198,8 +213,8 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     from auv_mj.closedloop.health import implausible
     from auv_mj.closedloop.io import write_trajectory_csv
     from auv_mj.scenarios import preset
-    from auv_mj.vehicle.constants import NPS_AUV_II
 
+    vehicle = _vehicle(args)
     for path, flag in ((args.out, "--out"), (args.rrd, "--rrd")):
         if path is not None:
             check_output_file(path, flag)
@@ -221,15 +236,16 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         raise InputError(f"--weights: {exc}") from None
     rpm_limit = args.rpm_limit
     if rpm_limit is None and args.plant == "mujoco":
-        raised = NPS_AUV_II.raised_rpm_limit(scenario.speed)  # the one rpm-limit policy
-        if raised != NPS_AUV_II.rpm_limit:
+        params = vehicle.params
+        raised = params.raised_rpm_limit(scenario.speed)  # the one rpm-limit policy
+        if raised != params.rpm_limit:
             rpm_limit = raised
             print(f"auv-mj: note: {scenario.speed} m/s needs "
-                  f"{NPS_AUV_II.rpm_for_speed(scenario.speed):.0f} rpm; propeller limit raised "
-                  f"from {NPS_AUV_II.rpm_limit:g} to {rpm_limit:g} rpm", file=sys.stderr)
+                  f"{params.rpm_for_speed(scenario.speed):.0f} rpm; propeller limit raised "
+                  f"from {params.rpm_limit:g} to {rpm_limit:g} rpm", file=sys.stderr)
     if rpm_limit is not None and not rpm_limit > 0:
         raise InputError(f"--rpm-limit must be positive, got {rpm_limit}")
-    plant = PlantOptions(kind=args.plant, rpm_limit=rpm_limit)
+    plant = PlantOptions(kind=args.plant, rpm_limit=rpm_limit, asset=vehicle)
     ep = run_episode(scenario, controller, plant=plant, weights=weights)
     if args.out:
         write_trajectory_csv(args.out, ep)
@@ -267,12 +283,13 @@ def _print_summary(summary: dict) -> None:
 # ---- baselines -------------------------------------------------------------------------------------
 def _add_baselines(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print JSON rows instead of Markdown")
+    _add_vehicle(p)
 
 
 def _run_baselines(args: argparse.Namespace) -> int:
     from auv_mj.report.baselines import comparison, markdown
 
-    table = comparison()
+    table = comparison(_vehicle(args))
     print(json_text(table) if args.json else markdown(table))
     return 0
 

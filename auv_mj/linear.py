@@ -27,9 +27,11 @@ from types import MappingProxyType
 import numpy as np
 from scipy.linalg import expm
 
+from auv_mj.errors import InputError
 from auv_mj.plant.mujoco_plant import MujocoPlant, trim_state
 from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
 from auv_mj.vehicle.frames import euler_rates
+from auv_mj.vehicle.loader import Vehicle
 
 STEERING_STATES = ("v", "r", "psi")
 DIVING_STATES = ("w", "q", "theta", "z")
@@ -134,11 +136,12 @@ def _reduced_rates(plane: str, nu_dot: np.ndarray, nu: np.ndarray, eta: np.ndarr
     return np.stack([nu_dot[:, 2], nu_dot[:, 4], euler_dot[:, 1], pos_dot[:, 2]], axis=1)
 
 
-def numeric_model(plane: str, params: VehicleParams, speed: float, step: float = 1e-5
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def numeric_model(plane: str, params: VehicleParams, speed: float, step: float = 1e-5, *,
+                  vehicle: Vehicle | None = None) -> tuple[np.ndarray, np.ndarray]:
     """A, B by central differences of the nonlinear MuJoCo plant about straight level flight.
 
-    All ``2 (n + 1)`` perturbed states are evaluated at once, as one batch of vehicles.
+    All ``2 (n + 1)`` perturbed states are evaluated at once, as one batch of vehicles of
+    ``vehicle`` (its MJCF and force kernel; default the NPS AUV II) with the parameters ``params``.
     """
     idx = _FULL_INDEX[plane]
     n = len(idx)
@@ -155,7 +158,7 @@ def numeric_model(plane: str, params: VehicleParams, speed: float, step: float =
                 full[row, idx[k]] += sign * step
             else:
                 acts[row, _INPUT_INDEX[plane]] += sign * step
-    plant = MujocoPlant(p, n_cases)
+    plant = MujocoPlant(p, n_cases, vehicle=vehicle)
     plant.reset(full[:, :6], full[:, 6:], acts)
     nu_dot = plant.accelerations()
     state = plant.state()
@@ -171,20 +174,24 @@ _ANALYTIC: Mapping[str, Callable[[VehicleParams, float], tuple[np.ndarray, np.nd
     MappingProxyType({"steering": analytic_steering, "diving": analytic_diving}))
 _STATES = MappingProxyType({"steering": STEERING_STATES, "diving": DIVING_STATES})
 _INPUTS = MappingProxyType({"steering": "delta_r", "diving": "delta_s"})
-_METHODS: Mapping[str, Callable[[str, VehicleParams, float], tuple[np.ndarray, np.ndarray]]] = (
+_METHODS: Mapping[str, Callable[..., tuple[np.ndarray, np.ndarray]]] = (
     MappingProxyType({
-        "analytic": lambda plane, params, speed: _ANALYTIC[plane](params, speed),
-        "numeric": lambda plane, params, speed: numeric_model(plane, params, speed),
+        "analytic": lambda plane, params, speed, vehicle: _ANALYTIC[plane](params, speed),
+        "numeric": lambda plane, params, speed, vehicle: numeric_model(plane, params, speed,
+                                                                        vehicle=vehicle),
     }))
 PLANES = tuple(_STATES)
 METHODS = tuple(_METHODS)
 
 
-def linear_model(plane: str, speed: float, *, params: VehicleParams = NPS_AUV_II,
-                 method: str = "analytic", ts: float | None = None) -> LinearModel:
+def linear_model(plane: str, speed: float, *, params: VehicleParams | None = None,
+                 method: str = "analytic", ts: float | None = None,
+                 vehicle: Vehicle | None = None) -> LinearModel:
     """The linear ``plane`` model (``"steering"`` or ``"diving"``) at surge ``speed`` (m/s).
 
     ``method`` is ``"analytic"`` or ``"numeric"``; with ``ts`` (s) the ZOH discretisation is included.
+    ``vehicle`` (default: the NPS AUV II) with ``params`` (default: its own). The analytic closed
+    form is the ``healey_lienard`` model's; other model kinds take the numeric linearisation.
     """
     if plane not in _STATES:
         raise ValueError(f"unknown plane {plane!r}; expected one of {list(PLANES)}")
@@ -192,7 +199,12 @@ def linear_model(plane: str, speed: float, *, params: VehicleParams = NPS_AUV_II
         raise ValueError(f"unknown method {method!r}; expected one of {list(METHODS)}")
     if not (np.isfinite(speed) and speed > 0.0):
         raise ValueError(f"surge speed must be positive, got {speed}")
-    a, b = _METHODS[method](plane, params, float(speed))
+    if params is None:
+        params = NPS_AUV_II if vehicle is None else vehicle.params
+    if method == "analytic" and vehicle is not None and vehicle.model != "healey_lienard":
+        raise InputError(f"vehicle {vehicle.name}: the analytic linear model is the healey_lienard "
+                         f"model's; use the numeric method for the {vehicle.model} model")
+    a, b = _METHODS[method](plane, params, float(speed), vehicle)
     model = LinearModel(plane=plane, states=_STATES[plane], input=_INPUTS[plane],
                         speed=float(speed), method=method, A=a, B=b)
     return model if ts is None else model.discretize(ts)

@@ -21,6 +21,7 @@ from auv_mj.limits import check_size, check_speed
 from auv_mj.plant.mujoco_plant import DEFAULT_TIMESTEP, STATE_COLUMNS, MujocoPlant, trim_state
 from auv_mj.textio import read_text
 from auv_mj.vehicle.constants import DESIGN_SPEED, NPS_AUV_II, VehicleParams
+from auv_mj.vehicle.loader import Vehicle
 
 INPUT_COLUMNS = ("t", "delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
 OUTPUT_COLUMNS = ("t",) + STATE_COLUMNS
@@ -81,9 +82,12 @@ def write_states(path: str | Path, t: np.ndarray, states: np.ndarray) -> None:
 def simulate_open_loop(t: np.ndarray, commands: np.ndarray, *, u0: float = DESIGN_SPEED,
                        z0: float = 20.0, max_step: float = DEFAULT_TIMESTEP,
                        current_ned: Sequence[float] = (0.0, 0.0, 0.0),
-                       params: VehicleParams = NPS_AUV_II) -> tuple[np.ndarray, dict[str, int]]:
+                       params: VehicleParams | None = None, vehicle: Vehicle | None = None
+                       ) -> tuple[np.ndarray, dict[str, int]]:
     """Simulate from straight level flight at ``u0`` (m/s) and depth ``z0`` (m) at time ``t[0]``.
 
+    The vehicle is ``vehicle`` (default: the NPS AUV II) with the parameters ``params`` (default:
+    its own).
     Start: x = y = 0, all angles and rates 0, actual fins 0, actual shaft speed the steady rpm for
     ``u0``. Each interval ``[t_k, t_k+1)`` is integrated with the command of row ``k`` in equal
     physics steps no longer than ``max_step`` (s). Returns the state rows (K, 17) at the row times
@@ -97,11 +101,13 @@ def simulate_open_loop(t: np.ndarray, commands: np.ndarray, *, u0: float = DESIG
     spans = np.diff(np.asarray(t, dtype=float))
     check_size("physics_steps", int(np.maximum(1, np.ceil(spans / max_step - 1e-9)).sum()),
                f"--dt {max_step:g} s over {float(t[-1] - t[0]):g} s: physics steps")
+    if params is None:
+        params = NPS_AUV_II if vehicle is None else vehicle.params
     rpm0 = params.rpm_for_speed(u0)
     if rpm0 > params.rpm_limit:
         raise InputError(f"u0 = {u0} m/s needs {rpm0:.1f} rpm, above the propeller limit "
                          f"{params.rpm_limit:g} rpm; raise it (--rpm-limit)")
-    plant = MujocoPlant(params, timestep=max_step, current_ned=current_ned)
+    plant = MujocoPlant(params, timestep=max_step, current_ned=current_ned, vehicle=vehicle)
     nu, eta, acts = trim_state(params, u0, depth=z0)
     plant.reset(nu, eta, acts)
     out = np.empty((len(t), len(STATE_COLUMNS)))

@@ -23,6 +23,7 @@ from auv_mj.plant.linear_plant import LinearPlant
 from auv_mj.plant.mujoco_plant import MujocoPlant, trim_state
 from auv_mj.scenarios import Scenario
 from auv_mj.vehicle.constants import VehicleParams
+from auv_mj.vehicle.loader import Vehicle
 
 #: Which actuator (index into [delta_r, delta_s, delta_bp, delta_bs]) each plane commands.
 FIN_OF_PLANE = {"steering": 0, "diving": 1}
@@ -81,7 +82,7 @@ class MujocoAdapter:
 
     def __init__(self, scenario: Scenario, vehicle: VehicleParams | list[VehicleParams], n: int, *,
                  timestep: float, current_ned: tuple[float, float, float],
-                 max_roll_deg: float, max_pitch_deg: float):
+                 max_roll_deg: float, max_pitch_deg: float, asset: Vehicle | None = None):
         params = vehicle if isinstance(vehicle, list) else [vehicle] * n
         nominal = params[0]
         rpm = nominal.rpm_for_speed(scenario.speed)
@@ -97,7 +98,7 @@ class MujocoAdapter:
         self.scenario = scenario
         self.n = n
         self.substeps = int(round(substeps))
-        self.plant = MujocoPlant(params, timestep=timestep, current_ned=current_ned)
+        self.plant = MujocoPlant(params, timestep=timestep, current_ned=current_ned, vehicle=asset)
         self.rpm = rpm
         self._fins = np.zeros((n, 4))
         self._max_roll = math.radians(max_roll_deg)

@@ -36,6 +36,7 @@ from auv_mj.linear import LinearModel, linear_model
 from auv_mj.metrics import Metrics, Weights, compute_metrics, fitness
 from auv_mj.scenarios import PLANES, Scenario
 from auv_mj.vehicle.constants import VehicleParams
+from auv_mj.vehicle.loader import Vehicle
 
 
 @dataclasses.dataclass
@@ -90,9 +91,11 @@ class EpisodeResult:
 
 
 @functools.lru_cache(maxsize=64)
-def mpc_model(plane: str, speed: float, method: str, ts: float) -> LinearModel:
-    """The nominal discrete linear model (cached): the MPC's prediction model and the linear plant."""
-    return linear_model(plane, speed, method=method, ts=ts)
+def mpc_model(plane: str, speed: float, method: str, ts: float,
+              vehicle: Vehicle | None = None) -> LinearModel:
+    """The nominal discrete linear model of ``vehicle`` (default: the NPS AUV II; cached): the
+    MPC's prediction model and the linear plant."""
+    return linear_model(plane, speed, method=method, ts=ts, vehicle=vehicle)
 
 
 def build_mpc(model: LinearModel, gains, options: MPCOptions, plane: str) -> MPC:
@@ -130,7 +133,8 @@ def run_episodes(scenario: Scenario, controllers: Sequence[Controller], *,
             raise InputError(f"controller has no gains for plane(s) {sorted(missing)}")
     w = resolve_weights(scenario, weights)
     model_speed = scenario.speed if mpc.model_speed is None else mpc.model_speed
-    models = {p: mpc_model(p, float(model_speed), mpc.model_method, scenario.ts) for p in scenario.planes}
+    models = {p: mpc_model(p, float(model_speed), mpc.model_method, scenario.ts, plant.asset)
+              for p in scenario.planes}
     mpcs = [{p: build_mpc(models[p], c.gains[p], mpc, p) for p in scenario.planes} for c in controllers]
     adapter = _adapter(scenario, plant, n, vehicles)
     try:
@@ -149,7 +153,8 @@ def run_episode(scenario: Scenario, controller: Controller | None = None, **kwar
 def _adapter(scenario: Scenario, plant: PlantOptions, n: int,
              vehicles: Sequence[VehicleParams] | None) -> LinearAdapter | MujocoAdapter:
     if plant.kind == "linear":
-        models = {p: mpc_model(p, float(scenario.speed), "analytic", scenario.ts) for p in scenario.planes}
+        models = {p: mpc_model(p, float(scenario.speed), "analytic", scenario.ts, plant.asset)
+                  for p in scenario.planes}
         return LinearAdapter(scenario, models, n)
     if vehicles is not None and len(vehicles) != n:
         raise InputError(f"{len(vehicles)} vehicles for {n} controllers")
@@ -160,7 +165,7 @@ def _adapter(scenario: Scenario, plant: PlantOptions, n: int,
                    for v in vehicles]
     return MujocoAdapter(scenario, vehicle, n, timestep=plant.timestep,
                          current_ned=plant.current_ned, max_roll_deg=plant.max_roll_deg,
-                         max_pitch_deg=plant.max_pitch_deg)
+                         max_pitch_deg=plant.max_pitch_deg, asset=plant.asset)
 
 
 @dataclasses.dataclass

@@ -19,6 +19,7 @@ from auv_mj.limits import check_size
 from auv_mj.metrics import WEIGHTS, Weights, parse_weights
 from auv_mj.scenarios import PLANES, Scenario
 from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
+from auv_mj.vehicle.loader import Vehicle
 
 PLANT_KINDS = ("linear", "mujoco")
 
@@ -144,7 +145,9 @@ class PlantOptions:
     """The plant an episode runs on, and the perturbations and health checks of the run.
 
     ``kind``: ``linear`` (the MPC's discrete model itself) or ``mujoco`` (the nonlinear vehicle).
-    ``params``: vehicle parameters for the MuJoCo plant; ``rpm_limit`` overrides their propeller
+    ``asset``: the vehicle (:func:`auv_mj.vehicle.load`; None: the NPS AUV II), whose linear
+    models the MPC uses and whose MJCF and force kernel the MuJoCo plant runs.
+    ``params``: vehicle parameters for the MuJoCo plant (default: the asset's own); ``rpm_limit`` overrides their propeller
     limit (the 5 m/s scenarios need about 3979 rpm, above the vehicle's 1500: a config must raise it
     explicitly). ``timestep``: physics step (s). ``current_ned``: constant current (m/s).
     ``feedback_noise``: per plane, the standard deviation of Gaussian noise added to each fed-back
@@ -155,7 +158,7 @@ class PlantOptions:
     """
 
     kind: str = "linear"
-    params: VehicleParams = NPS_AUV_II
+    params: VehicleParams = None  # type: ignore[assignment]  # filled from the asset
     rpm_limit: float | None = None
     timestep: float = 0.05
     current_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -165,8 +168,12 @@ class PlantOptions:
     max_roll_deg: float = 60.0
     max_pitch_deg: float = 80.0
     divergence_penalty: float = 1e6
+    asset: Vehicle | None = None
 
     def __post_init__(self) -> None:
+        if self.params is None:
+            object.__setattr__(self, "params",
+                               NPS_AUV_II if self.asset is None else self.asset.params)
         if self.kind not in PLANT_KINDS:
             raise InputError(f"unknown plant {self.kind!r}; expected one of {list(PLANT_KINDS)}")
         if self.input_delay_steps < 0 or int(self.input_delay_steps) != self.input_delay_steps:

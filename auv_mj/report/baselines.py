@@ -13,6 +13,7 @@ from auv_mj.closedloop import PlantOptions, baseline_controller, run_episode
 from auv_mj.paper import rows
 from auv_mj.scenarios import preset
 from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
+from auv_mj.vehicle.loader import Vehicle, load
 
 #: (scenario preset, weights) of every baseline row, and the paper row it is compared with.
 CASES = (
@@ -24,13 +25,20 @@ CASES = (
 )
 
 
-def baseline_rows() -> list[dict[str, Any]]:
-    """One row per (case, plant): metrics, fitness, status."""
+def baseline_rows(vehicle: Vehicle | None = None) -> list[dict[str, Any]]:
+    """One row per (case, plant) for ``vehicle`` (default: the NPS AUV II): metrics, fitness,
+    status. The propeller limit: the configs' 4500 rpm at 5 m/s for the NPS AUV II, otherwise
+    the vehicle's own, raised by the one policy (``raised_rpm_limit``) where a speed needs more."""
     out = []
     for name, weights, _ in CASES:
         sc = preset(name)
         for kind in ("linear", "mujoco"):
-            plant = PlantOptions(kind=kind, rpm_limit=RPM_LIMIT_5MPS if sc.speed > 2 else None)
+            if vehicle is None:
+                limit = RPM_LIMIT_5MPS if sc.speed > 2 else None
+            else:
+                raised = vehicle.params.raised_rpm_limit(sc.speed)
+                limit = None if raised == vehicle.params.rpm_limit else raised
+            plant = PlantOptions(kind=kind, rpm_limit=limit, asset=vehicle)
             ep = run_episode(sc, baseline_controller(sc), plant=plant, weights=weights)
             m = next(iter(ep.loops.values())).metrics
             out.append({"scenario": name, "speed": sc.speed, "duration": sc.duration,
@@ -63,10 +71,12 @@ def markdown(table: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def comparison() -> list[dict[str, Any]]:
-    """Our baselines with the paper's rows interleaved after their scenario."""
-    ours = baseline_rows()
-    paper = {r["scenario"]: r for r in paper_rows()}
+def comparison(vehicle: Vehicle | None = None) -> list[dict[str, Any]]:
+    """Our baselines (of ``vehicle``, default the NPS AUV II) with the paper's rows (of the NPS
+    AUV II) interleaved after their scenario; another vehicle's rows alone."""
+    nps = vehicle is None or vehicle == load()
+    ours = baseline_rows(None if nps else vehicle)
+    paper = {r["scenario"]: r for r in paper_rows()} if nps else {}
     out = []
     for name, _, _ in CASES:
         if name in paper:

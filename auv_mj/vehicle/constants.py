@@ -167,6 +167,11 @@ class VehicleParams:
         """Total inertia M = M_RB + M_A seen by the dynamics (FRD, about CO)."""
         return self.rigid_mass_matrix() + self.added_mass_matrix()
 
+    def __hash__(self) -> int:
+        """Hash of every field, the coefficient table as sorted items (caches key on a vehicle)."""
+        return hash(tuple(tuple(sorted(v.items())) if isinstance(v, Mapping) else v
+                          for v in (getattr(self, f.name) for f in dataclasses.fields(self))))
+
     def __reduce__(self):
         """Pickle with the coefficient table as a plain dict (a mappingproxy does not pickle)."""
         state = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
