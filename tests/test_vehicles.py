@@ -173,3 +173,11 @@ def test_every_shipped_vehicle_has_its_keyframe_at_the_design_speed(name):
     assert data.act[prop] == pytest.approx(v.rpm_for_speed(v.design_speed), abs=1e-3)
     assert (v.folder / "scene.xml").is_file() and (v.folder / "README.md").is_file()
     assert (v.folder / "LICENSE.md").is_file()
+
+
+def test_a_changed_vehicle_file_is_read_again(tmp_path):
+    folder = _copy(tmp_path)
+    first = load(folder)
+    assert load(folder) is first  # unchanged: the cached object
+    _edit(folder, lambda d: d["parameters"]["coefficients"].update(Nr=-0.02))
+    assert load(folder).params.coeff("Nr") == -0.02

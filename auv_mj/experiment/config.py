@@ -38,7 +38,14 @@ from auv_mj.experiment.sections import (
     robust_section,
     search_section,
 )
-from auv_mj.study.sections import mpc_section, plant_section, scenario_section, weights_section
+from auv_mj.study.sections import (
+    mpc_section,
+    plant_section,
+    scenario_section,
+    vehicle_plain,
+    vehicle_section,
+    weights_section,
+)
 from auv_mj.study.yamlio import LocatedDict, load_yaml
 from auv_mj.metrics import Weights
 from auv_mj.scenarios import Scenario
@@ -61,8 +68,8 @@ __all__ = [
     "weights_section",
 ]
 
-TOP_KEYS = {"name", "description", "scenario", "plant", "mpc", "weights", "search", "algorithms",
-            "budget", "runs", "seed", "outputs", "robust", "variants"}
+TOP_KEYS = {"name", "description", "vehicle", "scenario", "plant", "mpc", "weights", "search",
+            "algorithms", "budget", "runs", "seed", "outputs", "robust", "variants"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,11 +125,12 @@ def build_config(data: Mapping[str, Any], file: str, variant: str | None = None)
     if variant:
         name = f"{name}/{variant}"
     scenario = scenario_section(m["scenario"], at.key(m, "scenario"))
+    vehicle = vehicle_section(m.get("vehicle"), at.key(m, "vehicle"))
     cfg = ExperimentConfig(
         name=name,
         description=string(m.get("description", ""), at.key(m, "description")),
         scenario=scenario,
-        plant=plant_section(m["plant"], at.key(m, "plant")),
+        plant=plant_section(m["plant"], at.key(m, "plant"), vehicle),
         mpc=mpc_section(m.get("mpc") or {}, at.key(m, "mpc")),
         weights=MappingProxyType(weights_section(m.get("weights"), at.key(m, "weights"), scenario)),
         search=search_section(m["search"], at.key(m, "search"), scenario),
@@ -176,13 +184,14 @@ def resolved_dict(cfg: ExperimentConfig) -> dict[str, Any]:
     sc = cfg.scenario.to_dict()
     # shallow field dicts: the nominal vehicle (params) is implied, and mappingproxies are plainified
     plant = {f.name: getattr(cfg.plant, f.name) for f in dataclasses.fields(cfg.plant)
-             if f.name != "params"}
+             if f.name not in ("params", "asset")}
     mpc = {f.name: getattr(cfg.mpc, f.name) for f in dataclasses.fields(cfg.mpc)}
     mpc["fin_limit_deg"] = math.degrees(mpc.pop("fin_limit_rad"))
     du = mpc.pop("du_max_rad")
     mpc["du_max_deg"] = None if du is None else math.degrees(du)
     return _plainify({
-        "name": cfg.name, "description": cfg.description, "scenario": sc, "plant": plant,
+        "name": cfg.name, "description": cfg.description, "vehicle": vehicle_plain(cfg.plant.asset),
+        "scenario": sc, "plant": plant,
         "mpc": mpc, "weights": {p: list(w.as_tuple()) for p, w in cfg.weights.items()},
         "search": {"coords": dict(cfg.search.coords),
                    "bounds": {p: {"q": [list(b) for b in s.q], "r": [list(b) for b in s.r],

@@ -26,7 +26,13 @@ import yaml
 from auv_mj.closedloop import Controller, MPCOptions, PlantOptions, baseline_controller
 from auv_mj.errors import InputError
 from auv_mj.study.schema import At, boolean, integer, mapping, safe_name, string
-from auv_mj.study.sections import mpc_section, plant_section, weights_section
+from auv_mj.study.sections import (
+    mpc_section,
+    plant_section,
+    vehicle_plain,
+    vehicle_section,
+    weights_section,
+)
 from auv_mj.study.yamlio import LocatedDict, load_yaml, plain_data
 from auv_mj.metrics import Weights
 from auv_mj.perturbations import (
@@ -39,8 +45,8 @@ from auv_mj.perturbations import (
 )
 from auv_mj.scenarios import Scenario, scenario_from_dict
 
-TOP_KEYS = {"name", "description", "seed", "plant", "mpc", "chunk_size", "studies", "conditions",
-            "outputs"}
+TOP_KEYS = {"name", "description", "vehicle", "seed", "plant", "mpc", "chunk_size", "studies",
+            "conditions", "outputs"}
 STUDY_KEYS = {"name", "scenario", "weights", "controllers"}
 CONTROLLER_KEYS = {"name", "baseline", "gains", "paper", "results", "algorithm", "algorithms",
                    "source"}
@@ -353,7 +359,8 @@ def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | N
     if isinstance(raw_plant, LocatedDict):
         plant_map.key_lines, plant_map.line = dict(raw_plant.key_lines), raw_plant.line
     plant_map["kind"] = "mujoco"
-    plant = plant_section(plant_map, pa)
+    vehicle = vehicle_section(m.get("vehicle"), at.key(m, "vehicle"))
+    plant = plant_section(plant_map, pa, vehicle)
     mpc = mpc_section(m.get("mpc") or {}, at.key(m, "mpc"))
     studies_data = m["studies"]
     sa = at.key(m, "studies")
@@ -377,6 +384,7 @@ def build_study_config(data: Mapping[str, Any], file: str, *, base_dir: Path | N
     seed = integer(m.get("seed", 0), at.key(m, "seed"), minimum=0)
     resolved = {
         "name": name, "description": string(m.get("description", ""), at.key(m, "description")),
+        **({} if vehicle is None else {"vehicle": vehicle_plain(vehicle)}),
         "seed": seed, "plant": plain_data(plant_map), "mpc": plain_data(m.get("mpc") or {}),
         "chunk_size": chunk,
         "studies": [{"name": s.name, "scenario": plain_data(sd["scenario"]),

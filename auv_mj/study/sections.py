@@ -1,4 +1,4 @@
-"""Config sections every study shares: scenario, plant, MPC options, fitness weights.
+"""Config sections every study shares: vehicle, scenario, plant, MPC options, fitness weights.
 
 Each parser takes the raw value and its location (:class:`~auv_mj.study.schema.At`) and returns a
 typed value, or raises one :class:`~auv_mj.errors.InputError` naming the file, line and key. The
@@ -17,6 +17,39 @@ from auv_mj.errors import InputError
 from auv_mj.metrics import Weights
 from auv_mj.scenarios import PLANES, Scenario, scenario_from_dict
 from auv_mj.study.schema import At, boolean, integer, mapping, number, string
+from auv_mj.vehicle import DEFAULT_VEHICLE, Vehicle, load
+
+
+def vehicle_section(value: Any, at: At) -> Vehicle | None:
+    """``vehicle:``: a shipped vehicle's name or a vehicle folder / file (relative to the working
+    directory), or the resolved form ``{source, fingerprint}`` (a results folder's config: the
+    vehicle must not have changed since). None (the default NPS AUV II) when absent or the
+    default's name: the configs without the key keep their hashes."""
+    if value is None:
+        return None
+    fingerprint = None
+    if isinstance(value, dict):
+        m = mapping(value, at, {"source", "fingerprint"}, required=("source", "fingerprint"))
+        fingerprint = string(m["fingerprint"], at.key(m, "fingerprint"))
+        value = m["source"]
+    source = string(value, at)
+    try:
+        vehicle = load(source)
+    except InputError as exc:
+        raise at.error(str(exc)) from None
+    if fingerprint is not None and vehicle.fingerprint() != fingerprint:
+        raise at.error(f"the vehicle {source} changed since this config was resolved "
+                       f"(fingerprint {vehicle.fingerprint()}, recorded {fingerprint})")
+    if vehicle.shipped and vehicle.name == DEFAULT_VEHICLE:
+        return None
+    return vehicle
+
+
+def vehicle_plain(vehicle: Vehicle | None) -> dict[str, str] | None:
+    """The resolved form of a config's vehicle (None for the default: absent from the hash)."""
+    if vehicle is None:
+        return None
+    return {"source": vehicle.source, "fingerprint": vehicle.fingerprint()}
 
 
 def scenario_section(value: Any, at: At) -> Scenario:
@@ -32,8 +65,8 @@ _PLANT_KEYS = {"kind", "rpm_limit", "timestep", "current_ned", "input_delay_step
                "divergence_penalty"}
 
 
-def plant_section(value: Any, at: At) -> PlantOptions:
-    """Plant options (rpm, s, m/s, deg as the keys say) -> :class:`PlantOptions`."""
+def plant_section(value: Any, at: At, vehicle: Vehicle | None = None) -> PlantOptions:
+    """Plant options (rpm, s, m/s, deg as the keys say) of ``vehicle`` -> :class:`PlantOptions`."""
     m = mapping(value, at, _PLANT_KEYS, required=("kind",))
     kw: dict[str, Any] = {"kind": string(m["kind"], at.key(m, "kind"), ("linear", "mujoco"))}
     for key in ("rpm_limit", "timestep", "max_roll_deg", "max_pitch_deg", "divergence_penalty"):
@@ -60,7 +93,7 @@ def plant_section(value: Any, at: At) -> PlantOptions:
                 raise a.error(f"needs {n} standard deviations ({', '.join(PLANES[plane].states)})")
             noise[plane] = tuple(number(v, a, minimum=0.0) for v in std)
         kw["feedback_noise"] = MappingProxyType(noise)
-    return PlantOptions(**kw)
+    return PlantOptions(**kw, asset=vehicle)
 
 
 _MPC_KEYS = {"fin_limit_deg", "du_max_deg", "state_bounds", "model_method", "model_speed",

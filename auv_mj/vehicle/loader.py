@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import hashlib
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
@@ -65,7 +66,7 @@ class Vehicle:
 
     ``params`` is the parameter object of the model kind (for ``healey_lienard`` a
     :class:`~auv_mj.vehicle.constants.VehicleParams`); ``design_speed`` in m/s; ``mjcf`` and
-    ``scene`` are absolute paths.
+    ``scene`` are absolute paths; ``file`` is the vehicle file.
     """
 
     name: str
@@ -77,6 +78,24 @@ class Vehicle:
     design_speed: float
     actuators: tuple[Actuator, ...]
     params: Any
+    file: Path
+
+    @property
+    def shipped(self) -> bool:
+        """Whether this is a vehicle shipped with the package (its folder is the package data's)."""
+        return self.folder == (asset_root() / self.folder.name).resolve()
+
+    @property
+    def source(self) -> str:
+        """What :func:`load` takes to load it again: the name if shipped, else the vehicle file."""
+        return self.folder.name if self.shipped else str(self.file)
+
+    def fingerprint(self) -> str:
+        """SHA-256 (16 hex digits) of the vehicle file and the MJCF: part of a config's hash."""
+        digest = hashlib.sha256()
+        for path in (self.file, self.mjcf):
+            digest.update(path.read_bytes())
+        return digest.hexdigest()[:16]
 
     @property
     def kind(self) -> HydroModel:
@@ -107,11 +126,20 @@ class Vehicle:
 
 def load(source: str | Path = DEFAULT_VEHICLE) -> Vehicle:
     """The vehicle named ``source`` (a shipped one), or from a folder or a vehicle file (YAML)."""
-    return _load(str(source))
+    file = vehicle_file(str(source))
+    stat = file.stat()
+    return _read_cached(file, stat.st_mtime_ns, stat.st_size)
 
 
 @functools.lru_cache(maxsize=16)
-def _load(source: str) -> Vehicle:
+def _read_cached(file: Path, mtime_ns: int, size: int) -> Vehicle:
+    """:func:`read_vehicle_file`, cached while the file is unchanged (plants load the default
+    vehicle every time they are built)."""
+    return read_vehicle_file(file)
+
+
+def vehicle_file(source: str) -> Path:
+    """The vehicle file (absolute) that ``source`` names: a shipped name, a folder or a file."""
     path = Path(source)
     if path.is_dir():
         file = path / f"{path.name}.yaml"
@@ -128,7 +156,7 @@ def _load(source: str) -> Vehicle:
     else:
         raise InputError(f"vehicle {source!r}: neither a shipped vehicle "
                          f"({', '.join(shipped_vehicles())}) nor a vehicle folder or file")
-    return read_vehicle_file(file.resolve())
+    return file.resolve()
 
 
 def read_vehicle_file(file: Path) -> Vehicle:
@@ -155,7 +183,7 @@ def read_vehicle_file(file: Path) -> Vehicle:
         mjcf=files["mjcf"], scene=files["scene"], model=data["model"],
         design_speed=number(data["design_speed"], f"{where}: design_speed", positive=True),
         actuators=_actuators(data["actuators"], f"{where}: actuators"),
-        params=kind.parse(data["parameters"], f"{where}: parameters"))
+        params=kind.parse(data["parameters"], f"{where}: parameters"), file=file)
 
 
 def _actuators(raw: Any, where: str) -> tuple[Actuator, ...]:
