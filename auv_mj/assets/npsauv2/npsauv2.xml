@@ -48,6 +48,9 @@
                 fullinertia="2017.7450152905199 13566.74501529052 13587 -13.58 -13.58 13.58"/>
       <geom name="hull" type="capsule" fromto="-2.385 0 0 2.385 0 0" size="0.265" material="hull"/>
       <site name="co" pos="0 0 0" size="0.05"/>
+      <!-- chase camera: follows the vehicle's position (world-fixed orientation), behind and above
+           on the starboard quarter, looking at the hull -->
+      <camera name="chase" mode="track" pos="-9 -5 3" xyaxes="0.5 -0.866 0 0.2 0.115 0.973"/>
       <site name="cg" pos="0 0 -0.061" size="0.05" rgba="1 0 0 1"/>
 
       <!-- control surfaces: body frames at the hinge lines (display geometry, see README) -->

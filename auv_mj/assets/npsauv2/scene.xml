@@ -15,7 +15,8 @@
   <visual>
     <headlight diffuse="0.5 0.55 0.6" ambient="0.25 0.3 0.35" specular="0 0 0"/>
     <rgba haze="0.05 0.25 0.4 1" fog="0.05 0.25 0.4 1"/>
-    <map fogstart="3" fogend="12" znear="0.05" zfar="200"/>
+    <!-- fog thins with range: the vehicle (at 20 m) and the floor 40 m below stay visible -->
+    <map fogstart="15" fogend="90" znear="0.05" zfar="300"/>
     <global azimuth="140" elevation="-15"/>
   </visual>
 
@@ -28,11 +29,12 @@
   </asset>
 
   <worldbody>
-    <light name="sun" pos="0 0 30" dir="0 0 -1" directional="true" diffuse="0.6 0.7 0.8"/>
+    <!-- no shadows: the translucent sea surface would shade everything below it -->
+    <light name="sun" pos="0 0 30" dir="0 0 -1" directional="true" diffuse="0.6 0.7 0.8"
+           castshadow="false"/>
     <geom name="sea_surface" type="plane" size="0 0 0.05" pos="0 0 0" material="surface"
           contype="0" conaffinity="0"/>
     <geom name="sea_floor" type="plane" size="0 0 0.05" pos="0 0 -60" material="seabed"
           contype="0" conaffinity="0"/>
-    <camera name="chase" mode="targetbody" target="hull" pos="-4 -7 -18"/>
   </worldbody>
 </mujoco>
