@@ -19,7 +19,8 @@ from auv_mj.errors import InputError
 from auv_mj.perturbations.families import AXES, FAMILIES, FamilySpec
 from auv_mj.study.yamlio import plain_data
 from auv_mj.scenarios import Scenario
-from auv_mj.vehicle.constants import COEFFICIENTS, VehicleParams, coefficient_groups
+from auv_mj.vehicle.constants import VehicleParams
+from auv_mj.vehicle.loader import load
 
 
 # ---- samples --------------------------------------------------------------------------------------
@@ -57,6 +58,7 @@ def nominal_sample(base: PlantOptions, condition: str = "nominal") -> PlantSampl
 @dataclasses.dataclass
 class _Draft:
     vehicle: VehicleParams
+    groups: Mapping[str, tuple[str, ...]]  # the vehicle's named coefficient groups
     current: np.ndarray
     noise: dict[str, list[float]] | None
     noise_seed: int
@@ -77,8 +79,8 @@ def _apply(draft: _Draft, spec: FamilySpec, rng: np.random.Generator, prefix: st
     fam = spec.family
     if fam == "coefficients":
         groups = ["added_mass", "damping", "control"] if o["group"] == "all" else [o["group"]]
-        names = [n for g in groups for n in coefficient_groups()[g]]
-        order = [n for n in COEFFICIENTS if n in set(names)]
+        names = [n for g in groups for n in draft.groups[g]]
+        order = [n for n in draft.vehicle.coefficients if n in set(names)]
         table = dict(draft.vehicle.coefficients)
         extra: dict[str, float] = {}
         cross = o["crossflow"] and "damping" in groups
@@ -90,7 +92,7 @@ def _apply(draft: _Draft, spec: FamilySpec, rng: np.random.Generator, prefix: st
         else:
             f = 1.0 + s * rng.uniform(-1.0, 1.0, len(groups))
             gf = dict(zip(groups, f, strict=True))
-            factors = {n: gf[g] for g in groups for n in coefficient_groups()[g]}
+            factors = {n: gf[g] for g in groups for n in draft.groups[g]}
             if cross:
                 extra = {"cdy": float(gf["damping"]), "cdz": float(gf["damping"])}
             v[f"{prefix}group_factors"] = {g: float(x) for g, x in gf.items()}
@@ -161,8 +163,10 @@ def sample_family(spec: FamilySpec, base: PlantOptions, seed: int) -> list[Plant
                              f"kind is {base.kind!r}; the linear plant takes sensor_noise, "
                              f"input_delay and speed)")
     out = []
+    groups = (base.asset if base.asset is not None else load()).parameter_groups()
     for i in range(spec.samples):
         draft = _Draft(vehicle=base.vehicle() if base.kind == "mujoco" else base.params,
+                       groups=groups,
                        current=np.asarray(base.current_ned, dtype=float).copy(),
                        noise=None if not base.feedback_noise else
                        {p: list(s) for p, s in base.feedback_noise.items()},
