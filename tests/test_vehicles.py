@@ -109,6 +109,7 @@ def test_a_copied_folder_with_a_changed_number_is_that_vehicle(tmp_path):
     (lambda d: d["parameters"].update(r_g=[0.0, 0.1]), "parameters.r_g: expected [x, y, z]"),
     (lambda d: d["actuators"][0].update(plane="roll"), "a fin's plane must be one of"),
     (lambda d: d.update(mjcf="missing.xml"), "mjcf: no such file"),
+    (lambda d: d["actuators"].pop(2), "the healey_lienard model reads, in this order: fin (heading)"),
 ])
 def test_a_bad_vehicle_file_is_one_clear_input_error(tmp_path, change, words):
     folder = _copy(tmp_path)

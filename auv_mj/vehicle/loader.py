@@ -172,6 +172,11 @@ def read_vehicle_file(file: Path) -> Vehicle:
         if not isinstance(data[key], str) or not data[key]:
             raise InputError(f"{where}: {key} must be a non-empty string")
     kind = model_kind(data["model"], f"{where}: model")
+    actuators = _actuators(data["actuators"], f"{where}: actuators")
+    layout = tuple((a.kind, a.plane) for a in actuators)
+    if layout != kind.actuator_layout:
+        want = ", ".join(k if p is None else f"{k} ({p})" for k, p in kind.actuator_layout)
+        raise InputError(f"{where}: actuators: the {kind.name} model reads, in this order: {want}")
     files = {}
     for key in ("mjcf", "scene"):
         p = file.parent / data[key]
@@ -182,7 +187,7 @@ def read_vehicle_file(file: Path) -> Vehicle:
         name=data["name"], description=data["description"], folder=file.parent,
         mjcf=files["mjcf"], scene=files["scene"], model=data["model"],
         design_speed=number(data["design_speed"], f"{where}: design_speed", positive=True),
-        actuators=_actuators(data["actuators"], f"{where}: actuators"),
+        actuators=actuators,
         params=kind.parse(data["parameters"], f"{where}: parameters"), file=file)
 
 

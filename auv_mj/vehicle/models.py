@@ -30,6 +30,8 @@ class HydroModel(abc.ABC):
 
     #: The name a vehicle file gives in ``model:``.
     name: str = ""
+    #: The actuators the force kernel reads, in activation order: ``(kind, plane)`` pairs.
+    actuator_layout: tuple[tuple[str, str | None], ...] = ()
 
     @abc.abstractmethod
     def parse(self, table: Any, where: str) -> Any:
@@ -98,7 +100,12 @@ _POSITIVE = {"rho", "length", "g", "weight", "buoyancy", "ix", "iy", "iz", "hull
 
 @register_model("healey_lienard")
 class HealeyLienard(HydroModel):
-    """The NPS AUV II coefficient model: every :class:`VehicleParams` field, coefficients by name."""
+    """The NPS AUV II coefficient model: every :class:`VehicleParams` field, coefficients by name.
+
+    Actuators: rudder (heading), stern planes, bow plane port and starboard (depth), propeller."""
+
+    actuator_layout = (("fin", "heading"), ("fin", "depth"), ("fin", "depth"), ("fin", "depth"),
+                       ("propeller", None))
 
     def parse(self, table: Any, where: str) -> VehicleParams:
         fields = [f.name for f in dataclasses.fields(VehicleParams)]
