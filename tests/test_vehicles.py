@@ -37,7 +37,7 @@ def test_the_nps_vehicle_file_equals_the_constants_exactly():
     assert v.design_speed == 1.8288
     assert v.actuator_names == ("rudder", "stern_planes", "bow_plane_port",
                                 "bow_plane_starboard", "propeller")
-    assert v.fins("heading") == (0,) and v.fins("depth") == (1, 2, 3)
+    assert v.fins("steering") == (0,) and v.fins("diving") == (1,) and v.fins() == (0, 1, 2, 3)
     assert set(v.parameter_groups()) == {"added_mass", "damping", "control"}
 
 
@@ -109,7 +109,7 @@ def test_a_copied_folder_with_a_changed_number_is_that_vehicle(tmp_path):
     (lambda d: d["parameters"].update(r_g=[0.0, 0.1]), "parameters.r_g: expected [x, y, z]"),
     (lambda d: d["actuators"][0].update(plane="roll"), "a fin's plane must be one of"),
     (lambda d: d.update(mjcf="missing.xml"), "mjcf: no such file"),
-    (lambda d: d["actuators"].pop(2), "the healey_lienard model reads, in this order: fin (heading)"),
+    (lambda d: d["actuators"].pop(2), "the healey_lienard model reads, in this order: fin (steering)"),
 ])
 def test_a_bad_vehicle_file_is_one_clear_input_error(tmp_path, change, words):
     folder = _copy(tmp_path)

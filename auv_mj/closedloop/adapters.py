@@ -23,7 +23,7 @@ from auv_mj.plant.linear_plant import LinearPlant
 from auv_mj.plant.mujoco_plant import MujocoPlant, trim_state
 from auv_mj.scenarios import Scenario
 from auv_mj.vehicle.constants import VehicleParams
-from auv_mj.vehicle.loader import Vehicle
+from auv_mj.vehicle.loader import Vehicle, load
 
 #: Which actuator (index into [delta_r, delta_s, delta_bp, delta_bs]) each plane commands.
 FIN_OF_PLANE = {"steering": 0, "diving": 1}
@@ -101,6 +101,8 @@ class MujocoAdapter:
         self.plant = MujocoPlant(params, timestep=timestep, current_ned=current_ned, vehicle=asset)
         self.rpm = rpm
         self._fins = np.zeros((n, 4))
+        fins = (asset if asset is not None else load()).fins
+        self._fin_of_plane = {p: fins(p)[0] for p in FIN_OF_PLANE}  # the fin each loop commands
         self._max_roll = math.radians(max_roll_deg)
         self._max_pitch = math.radians(max_pitch_deg)
         self._psi = np.zeros(n)
@@ -133,7 +135,7 @@ class MujocoAdapter:
 
     def apply_and_advance(self, commands: Mapping[str, np.ndarray]) -> None:
         for p, u in commands.items():
-            self._fins[:, FIN_OF_PLANE[p]] = u
+            self._fins[:, self._fin_of_plane[p]] = u
         self.plant.set_command(self._fins)
         self.plant.step(self.substeps)
         new = self.plant.state()

@@ -7,8 +7,8 @@
 * ``scene.xml``: the vehicle in open water with a keyframe;
 * ``<name>.yaml``: the vehicle file: ``name``, ``description``, ``mjcf``, ``scene``, ``model`` (the
   hydrodynamic model kind, :mod:`auv_mj.vehicle.models`), ``design_speed`` (m/s), ``actuators`` (the
-  MJCF actuator names in activation order, each a ``fin`` serving the ``heading`` or ``depth``
-  plane, or a ``propeller``) and ``parameters`` (every parameter of the model kind, with units in
+  MJCF actuator names in activation order, each a ``fin`` that the ``steering`` or ``diving`` loop
+  commands (or none: held at zero), or a ``propeller``) and ``parameters`` (every parameter of the model kind, with units in
   the comments);
 * ``README.md`` (the source of every number) and ``LICENSE.md`` (the terms of the data).
 
@@ -34,8 +34,8 @@ from auv_mj.vehicle.models import HydroModel, exact_keys, model_kind, number
 #: The vehicle used when none is named.
 DEFAULT_VEHICLE = "npsauv2"
 
-#: Planes a fin can serve (the loops of the controllers).
-FIN_PLANES = ("heading", "depth")
+#: Planes a fin can serve: the controller loop that commands it (a fin without one is held at 0).
+FIN_PLANES = ("steering", "diving")
 ACTUATOR_KINDS = ("fin", "propeller")
 _KEYS = ("name", "description", "mjcf", "scene", "model", "design_speed", "actuators", "parameters")
 
@@ -107,7 +107,7 @@ class Vehicle:
         return tuple(a.name for a in self.actuators)
 
     def fins(self, plane: str | None = None) -> tuple[int, ...]:
-        """Activation indices of the fins (of one ``plane`` if given)."""
+        """Activation indices of the fins (those the ``plane``'s loop commands, if given)."""
         return tuple(i for i, a in enumerate(self.actuators)
                      if a.kind == "fin" and (plane is None or a.plane == plane))
 
@@ -205,8 +205,9 @@ def _actuators(raw: Any, where: str) -> tuple[Actuator, ...]:
         kind, plane = item["kind"], item.get("plane")
         if kind not in ACTUATOR_KINDS:
             raise InputError(f"{at}: kind must be one of {list(ACTUATOR_KINDS)}, got {kind!r}")
-        if kind == "fin" and plane not in FIN_PLANES:
-            raise InputError(f"{at}: a fin's plane must be one of {list(FIN_PLANES)}, got {plane!r}")
+        if kind == "fin" and plane is not None and plane not in FIN_PLANES:
+            raise InputError(f"{at}: a fin's plane must be one of {list(FIN_PLANES)} or absent, "
+                             f"got {plane!r}")
         if kind == "propeller" and plane is not None:
             raise InputError(f"{at}: a propeller serves no plane")
         out.append(Actuator(str(item["name"]), kind, plane))

@@ -102,9 +102,10 @@ _POSITIVE = {"rho", "length", "g", "weight", "buoyancy", "ix", "iy", "iz", "hull
 class HealeyLienard(HydroModel):
     """The NPS AUV II coefficient model: every :class:`VehicleParams` field, coefficients by name.
 
-    Actuators: rudder (heading), stern planes, bow plane port and starboard (depth), propeller."""
+    Actuators: rudder (the steering loop's), stern planes (the diving loop's), bow plane port and
+    starboard (no loop commands them: held at zero, as the protocol's MPC does), propeller."""
 
-    actuator_layout = (("fin", "heading"), ("fin", "depth"), ("fin", "depth"), ("fin", "depth"),
+    actuator_layout = (("fin", "steering"), ("fin", "diving"), ("fin", None), ("fin", None),
                        ("propeller", None))
 
     def parse(self, table: Any, where: str) -> VehicleParams:

@@ -7,11 +7,12 @@ mjcf: npsauv2.xml
 scene: scene.xml
 model: healey_lienard          # the hydrodynamic model kind (auv_mj.vehicle.models)
 design_speed: 1.8288          # m/s (6 ft/s)
-actuators:                      # MJCF actuator names, in the order the plant reads activations
-  - {name: rudder, kind: fin, plane: heading}
-  - {name: stern_planes, kind: fin, plane: depth}
-  - {name: bow_plane_port, kind: fin, plane: depth}
-  - {name: bow_plane_starboard, kind: fin, plane: depth}
+actuators:                      # MJCF actuator names, in the order the plant reads activations;
+                                # plane: the controller loop that commands the fin (none: held at 0)
+  - {name: rudder, kind: fin, plane: steering}
+  - {name: stern_planes, kind: fin, plane: diving}
+  - {name: bow_plane_port, kind: fin}
+  - {name: bow_plane_starboard, kind: fin}
   - {name: propeller, kind: propeller}
 parameters:
   rho: 1025.0    # kg/m^3, water density
