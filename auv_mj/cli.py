@@ -85,6 +85,12 @@ def _vehicle(args: argparse.Namespace):
     return load(args.vehicle)
 
 
+def _default_vehicle():
+    from auv_mj.vehicle import load
+
+    return load()
+
+
 # ---- simulate --------------------------------------------------------------------------------------
 def _add_simulate(p: argparse.ArgumentParser) -> None:
     p.add_argument("--inputs", required=True, help="CSV with t,delta_r,delta_s,delta_bp,delta_bs,n_rpm")
@@ -426,13 +432,16 @@ def _add_bench(p: argparse.ArgumentParser) -> None:
                    help="profile one measurement with cProfile instead")
     p.add_argument("--scenario", default="heading", choices=BENCH_SCENARIOS,
                    help="scenario for --profile (default heading)")
+    _add_vehicle(p)
 
 
 def _run_bench(args: argparse.Namespace) -> int:
     from auv_mj.bench import run
 
+    vehicle = _vehicle(args)
     return run(json_output=args.json, quick=args.quick, quiet=args.quiet,
-               profile_target=args.profile, scenario=args.scenario)
+               profile_target=args.profile, scenario=args.scenario,
+               vehicle=None if vehicle == _default_vehicle() else vehicle)
 
 
 Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]

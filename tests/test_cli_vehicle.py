@@ -85,3 +85,32 @@ def test_a_bad_vehicle_is_one_line_and_exit_2(cli, tmp_path):
         res = cli(*command, "--vehicle", "no_such_auv")
         assert res.returncode == 2, (command, res.stderr)
         assert res.stderr.count("\n") == 1 and "no_such_auv" in res.stderr
+
+
+def test_bench_plants_of_a_vehicle_and_its_naive_reference(my_vehicle):
+    """``bench --vehicle``: the plants carry the vehicle, and the naive reference (the independent
+    per-call Python forces) reproduces the real episode on it too."""
+    import dataclasses
+
+    from auv_mj.bench.common import LINEAR, MUJOCO, bench_plants
+    from auv_mj.bench.naive import naive_episode
+    from auv_mj.closedloop import baseline_controller, run_episode
+    from auv_mj.scenarios import preset
+
+    assert bench_plants(None) == (MUJOCO, LINEAR)
+    vehicle = load(my_vehicle)
+    mujoco_plant, linear_plant = bench_plants(vehicle)
+    assert mujoco_plant.asset == linear_plant.asset == vehicle
+    assert mujoco_plant.params.coeff("Nr") == vehicle.params.coeff("Nr")
+    assert mujoco_plant.rpm_limit == vehicle.params.raised_rpm_limit(5.0)
+    sc = dataclasses.replace(preset("heading"), duration=3.0)
+    real = run_episode(sc, baseline_controller(sc), plant=mujoco_plant)
+    nominal = run_episode(sc, baseline_controller(sc), plant=MUJOCO)
+    naive = naive_episode(sc, baseline_controller(sc), plant=mujoco_plant)
+    np.testing.assert_allclose(naive.pose, real.pose, rtol=1e-6, atol=1e-9)
+    assert not np.allclose(real.pose, nominal.pose)
+
+
+def test_bench_takes_the_vehicle_flag(cli):
+    res = cli("bench", "--quick", "--vehicle", "no_such_auv")
+    assert res.returncode == 2 and "no_such_auv" in res.stderr

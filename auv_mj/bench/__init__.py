@@ -53,7 +53,7 @@ from auv_mj.bench.common import MPC_OPTIONS as MPC_OPTIONS
 from auv_mj.bench.common import MUJOCO as MUJOCO
 from auv_mj.bench.common import POPULATION as POPULATION
 from auv_mj.bench.common import SCENARIOS as SCENARIOS
-from auv_mj.bench.common import BenchConfig, bench_scenario, sample_population
+from auv_mj.bench.common import BenchConfig, bench_plants, bench_scenario, sample_population
 from auv_mj.bench.measure import MPC_PATHS as MPC_PATHS
 from auv_mj.bench.measure import episode_breakdown as episode_breakdown
 from auv_mj.bench.measure import episode_seconds as episode_seconds
@@ -69,6 +69,7 @@ from auv_mj.bench.run import machine_info as machine_info
 from auv_mj.bench.run import versions as versions
 from auv_mj.closedloop import baseline_controller, run_episodes
 from auv_mj.outputs import json_text
+from auv_mj.vehicle.loader import Vehicle
 
 __all__ = ["GOALS", "PROFILE_TARGETS", "BenchConfig", "format_table", "run", "run_bench",
            "sample_population"]
@@ -78,18 +79,19 @@ PROFILE_TARGETS = ("mujoco", "mujoco-batched", "linear", "naive", "floor")
 
 
 def profile(target: str, scenario_name: str = "heading", top: int = 25,
-            repeats: int = 3) -> str:
+            repeats: int = 3, vehicle: Vehicle | None = None) -> str:
     """cProfile of one measurement (after a warm-up run), the ``top`` functions by own time."""
+    mujoco_plant, linear_plant = bench_plants(vehicle)
     cfg = BenchConfig.full()
     sc = bench_scenario(scenario_name, cfg)
     pop = sample_population(sc, POPULATION, 0)
     base = [baseline_controller(sc)]
     fns: dict[str, Callable[[], Any]] = {
-        "mujoco": lambda: run_episodes(sc, base, plant=MUJOCO, mpc=MPC_OPTIONS),
-        "mujoco-batched": lambda: run_episodes(sc, pop, plant=MUJOCO, mpc=MPC_OPTIONS),
-        "linear": lambda: run_episodes(sc, base, plant=LINEAR, mpc=MPC_OPTIONS),
-        "naive": lambda: naive_episode(sc, base[0], plant=MUJOCO),
-        "floor": lambda: floor_seconds(sc, 1),
+        "mujoco": lambda: run_episodes(sc, base, plant=mujoco_plant, mpc=MPC_OPTIONS),
+        "mujoco-batched": lambda: run_episodes(sc, pop, plant=mujoco_plant, mpc=MPC_OPTIONS),
+        "linear": lambda: run_episodes(sc, base, plant=linear_plant, mpc=MPC_OPTIONS),
+        "naive": lambda: naive_episode(sc, base[0], plant=mujoco_plant),
+        "floor": lambda: floor_seconds(sc, 1, mujoco_plant),
     }
     fn = fns[target]
     fn()
@@ -105,13 +107,14 @@ def profile(target: str, scenario_name: str = "heading", top: int = 25,
 
 
 def run(*, json_output: bool = False, quick: bool = False, quiet: bool = False,
-        profile_target: str | None = None, scenario: str = "heading") -> int:
+        profile_target: str | None = None, scenario: str = "heading",
+        vehicle: Vehicle | None = None) -> int:
     """``auv-mj bench``: the arguments come parsed and validated from :mod:`auv_mj.cli` (the one
     parser; ``python -m auv_mj.bench`` goes through it too). Returns the exit code."""
     if profile_target:
-        print(profile(profile_target, scenario))
+        print(profile(profile_target, scenario, vehicle=vehicle))
         return 0
-    out = run_bench(quick=quick, quiet=quiet)
+    out = run_bench(quick=quick, quiet=quiet, vehicle=vehicle)
     if json_output:
         print(json_text(out, indent=2))
     else:

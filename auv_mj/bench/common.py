@@ -17,6 +17,7 @@ from auv_mj.closedloop import Controller, LoopGains, MPCOptions, PlantOptions
 from auv_mj.experiment.config import DEFAULT_BOUNDS
 from auv_mj.scenarios import Scenario, preset
 from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
+from auv_mj.vehicle.loader import Vehicle
 
 SCENARIOS = ("heading", "depth")
 HORIZONS = (2, 10, 30)
@@ -24,6 +25,17 @@ POPULATION = 20
 MUJOCO = PlantOptions(kind="mujoco", rpm_limit=RPM_LIMIT_5MPS)
 LINEAR = PlantOptions(kind="linear", rpm_limit=RPM_LIMIT_5MPS)
 MPC_OPTIONS = MPCOptions()
+
+
+def bench_plants(vehicle: Vehicle | None = None) -> tuple[PlantOptions, PlantOptions]:
+    """The (MuJoCo, linear) plants of the benchmark: :data:`MUJOCO` and :data:`LINEAR` for the NPS
+    AUV II (None); for another vehicle the same with its own parameters and its propeller limit
+    raised for the 5 m/s scenarios by the one policy (``raised_rpm_limit``)."""
+    if vehicle is None:
+        return MUJOCO, LINEAR
+    limit = vehicle.params.raised_rpm_limit(5.0)
+    return tuple(dataclasses.replace(p, asset=vehicle, params=vehicle.params, rpm_limit=limit)
+                 for p in (MUJOCO, LINEAR))  # type: ignore[return-value]
 
 #: Which repetition statistic is the headline time (see :mod:`auv_mj.bench`).
 HEADLINE = "min"

@@ -33,7 +33,7 @@ def floor_seconds(scenario: Scenario, repeats: int, plant: PlantOptions = MUJOCO
     scenario's simulated time, no control callback installed (s per run)."""
     params = plant.vehicle()
     vehicle = MujocoPlant(params, n_vehicles, timestep=plant.timestep,
-                          current_ned=plant.current_ned)
+                          current_ned=plant.current_ned, vehicle=plant.asset)
     vehicle.close()
     nu, eta, acts = trim_state(params, scenario.speed, depth=scenario.depth0,
                                heading=scenario.heading0)
@@ -149,7 +149,7 @@ def episode_breakdown(scenario: Scenario, controllers: Sequence[Controller],
     return out
 
 
-def naive_breakdown(scenario: Scenario) -> dict[str, float]:
+def naive_breakdown(scenario: Scenario, plant: PlantOptions = MUJOCO) -> dict[str, float]:
     """Where the naive episode spends its time (ms): the per-step QP set-up and solve, the Python
     force callback (inside ``mj_step``), and the rest (MuJoCo itself, read-out, loop)."""
     from auv_mj.bench.naive import NaiveForces, NaiveMPC
@@ -157,7 +157,7 @@ def naive_breakdown(scenario: Scenario) -> dict[str, float]:
     targets = {"mpc_solve": [(NaiveMPC, "solve")], "force_callback": [(NaiveForces, "__call__")]}
     with _method_timers(targets) as acc:
         t0 = time.perf_counter()
-        naive_episode(scenario, baseline_controller(scenario), plant=MUJOCO)
+        naive_episode(scenario, baseline_controller(scenario), plant=plant)
         total = time.perf_counter() - t0
     out = {k: v * 1e3 for k, v in acc.items()}
     out["other"] = total * 1e3 - sum(out.values())
@@ -182,8 +182,8 @@ def episode_seconds(scenario: Scenario, controllers: Sequence[Controller], plant
     return [t / len(controllers) for t in times], facts
 
 
-def naive_seconds(scenario: Scenario, repeats: int) -> list[float]:
-    return time_calls(lambda: naive_episode(scenario, baseline_controller(scenario), plant=MUJOCO),
+def naive_seconds(scenario: Scenario, repeats: int, plant: PlantOptions = MUJOCO) -> list[float]:
+    return time_calls(lambda: naive_episode(scenario, baseline_controller(scenario), plant=plant),
                       repeats)
 
 
@@ -205,7 +205,8 @@ def _path_of(before: tuple[int, ...], after: tuple[int, ...]) -> str:
     return "other"
 
 
-def mpc_solve_samples(scenario: Scenario, horizon: int, replays: int) -> dict[str, Any]:
+def mpc_solve_samples(scenario: Scenario, horizon: int, replays: int,
+                      plant: PlantOptions = MUJOCO) -> dict[str, Any]:
     """Times (s) of every MPC solve while replaying a real MuJoCo closed-loop episode, by path.
 
     The controller has the baseline weights of the scenario's loop and horizon ``horizon``. The
@@ -214,7 +215,7 @@ def mpc_solve_samples(scenario: Scenario, horizon: int, replays: int) -> dict[st
     """
     base = baseline_controller(scenario)
     gains = {p: dataclasses.replace(g, horizon=horizon) for p, g in base.gains.items()}
-    ep = run_episode(scenario, Controller(gains), plant=MUJOCO, mpc=MPC_OPTIONS)
+    ep = run_episode(scenario, Controller(gains), plant=plant, mpc=MPC_OPTIONS)
     model_speed = float(scenario.speed if MPC_OPTIONS.model_speed is None
                         else MPC_OPTIONS.model_speed)
     t_ref = np.arange(len(ep.t) + horizon + 1) * scenario.ts
@@ -222,7 +223,7 @@ def mpc_solve_samples(scenario: Scenario, horizon: int, replays: int) -> dict[st
     paths: list[str] = []
     mismatch = 0.0
     for p in scenario.planes:
-        model = mpc_model(p, model_speed, MPC_OPTIONS.model_method, scenario.ts)
+        model = mpc_model(p, model_speed, MPC_OPTIONS.model_method, scenario.ts, plant.asset)
         mpc = build_mpc(model, gains[p], MPC_OPTIONS, p)
         ref = scenario.loop(p).reference_states(t_ref)
         states, cmd = ep.loops[p].states, ep.loops[p].command

@@ -356,12 +356,14 @@ def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
     planes = scenario.planes
     mpcs = {}
     for p in planes:
-        lm = linear_model(p, model_speed, method=mpc.model_method, ts=scenario.ts)
+        lm = linear_model(p, model_speed, method=mpc.model_method, ts=scenario.ts,
+                          vehicle=plant.asset)
         g = controller.gains[p]
         mpcs[p] = NaiveMPC(lm.Ad, lm.Bd, g.q, g.r, g.horizon, -mpc.fin_limit_rad,
                            mpc.fin_limit_rad, mpc.osqp)
 
-    vehicle = MujocoPlant(params, timestep=plant.timestep, current_ned=plant.current_ned)
+    vehicle = MujocoPlant(params, timestep=plant.timestep, current_ned=plant.current_ned,
+                          vehicle=plant.asset)
     vehicle.close()  # detach the numba kernel: the naive callback applies every force
     forces = NaiveForces(vehicle, params, plant.current_ned)
     nu0, eta0, acts0 = trim_state(params, scenario.speed, depth=scenario.depth0,

@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from auv_mj.bench.common import MPC_OPTIONS, MUJOCO
-from auv_mj.closedloop import Controller, baseline_controller, run_episodes
+from auv_mj.closedloop import Controller, PlantOptions, baseline_controller, run_episodes
 from auv_mj.scenarios import Scenario, preset, scenario_from_dict
 
 
@@ -44,13 +44,14 @@ def _pool_task(spec: Mapping[str, Any]) -> dict[str, Any]:
     controllers = [Controller.from_dict(c) for c in spec["controllers"]]
     fitness = []
     for batch in spec["batches"]:
-        results = run_episodes(sc, [controllers[i] for i in batch], plant=MUJOCO, mpc=MPC_OPTIONS)
+        results = run_episodes(sc, [controllers[i] for i in batch], plant=spec.get("plant", MUJOCO),
+                               mpc=MPC_OPTIONS)
         fitness += [r.fitness for r in results]
     return {"pid": os.getpid(), "seconds": time.perf_counter() - t0, "fitness": fitness}
 
 
 def population_seconds(scenario: Scenario, controllers: Sequence[Controller], workers: int,
-                       repeats: int) -> dict[str, Any]:
+                       repeats: int, plant: PlantOptions = MUJOCO) -> dict[str, Any]:
     """Wall time (s) of the population on 1 and on ``workers`` processes of one warmed pool.
 
     ``workers_1``: one task runs all controllers as one batch. ``workers_N``: the controllers are
@@ -66,7 +67,8 @@ def population_seconds(scenario: Scenario, controllers: Sequence[Controller], wo
     ctx = multiprocessing.get_context("spawn")
     n = len(controllers)
     shares = [list(range(i, n, workers)) for i in range(workers)]
-    base = {"scenario": scenario.to_dict(), "controllers": [c.to_dict() for c in controllers]}
+    base = {"scenario": scenario.to_dict(), "controllers": [c.to_dict() for c in controllers],
+            "plant": plant}
     t_start = time.perf_counter()
     barrier = ctx.Barrier(workers)
     with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,

@@ -14,11 +14,10 @@ import numpy as np
 from auv_mj.bench.common import (
     HEADLINE,
     HORIZONS,
-    LINEAR,
-    MUJOCO,
     SCENARIOS,
     BenchConfig,
     say,
+    bench_plants,
     bench_scenario,
     time_stats,
     sample_population,
@@ -34,6 +33,7 @@ from auv_mj.bench.measure import (
 )
 from auv_mj.bench.population import population_seconds
 from auv_mj.closedloop import baseline_controller
+from auv_mj.vehicle.loader import Vehicle
 
 #: The goals of the benchmark: (name, text).
 GOALS = (
@@ -93,20 +93,24 @@ def _loadavg() -> list[float] | None:
 
 
 def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
-              quiet: bool = True) -> dict[str, Any]:
+              quiet: bool = True, vehicle: Vehicle | None = None) -> dict[str, Any]:
     """Run the whole benchmark and return its result (the ``--json`` document).
+
+    ``vehicle``: the vehicle (default: the NPS AUV II; see :func:`bench_plants`).
 
     ``cfg`` defaults to :meth:`BenchConfig.full` (or :meth:`BenchConfig.quick_run` with ``quick``);
     ``quiet=False`` prints progress to stderr.
     """
     cfg = cfg or (BenchConfig.quick_run() if quick else BenchConfig.full())
+    mujoco_plant, linear_plant = bench_plants(vehicle)
     t_begin = time.perf_counter()
     out: dict[str, Any] = {
         "machine": {**machine_info(), "loadavg_start": _loadavg()},
         "versions": versions(),
         "settings": {
             "quick": cfg.quick, "durations_s": dict(cfg.durations), "speed_m_s": 5.0,
-            "timestep_s": MUJOCO.timestep, "integrator": "RK4", "population": cfg.population,
+            "vehicle": "npsauv2" if vehicle is None else vehicle.source,
+            "timestep_s": mujoco_plant.timestep, "integrator": "RK4", "population": cfg.population,
             "repeats": {"episodes": cfg.repeats, "floor": cfg.floor_repeats,
                         "naive": cfg.naive_repeats, "mpc_replays": cfg.solve_replays,
                         "population": cfg.pool_repeats},
@@ -120,16 +124,16 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         pop = sample_population(sc, cfg.population, cfg.seed)
         base = [baseline_controller(sc)]
         say(quiet, f"{name}: floor")
-        floor = floor_seconds(sc, cfg.floor_repeats)
+        floor = floor_seconds(sc, cfg.floor_repeats, mujoco_plant)
         say(quiet, f"{name}: MuJoCo episodes")
-        mj1, mj1_facts = episode_seconds(sc, base, MUJOCO, cfg.repeats)
-        mjn, mjn_facts = episode_seconds(sc, pop, MUJOCO, cfg.repeats)
-        mjsame, _ = episode_seconds(sc, base * cfg.population, MUJOCO, cfg.repeats)
+        mj1, mj1_facts = episode_seconds(sc, base, mujoco_plant, cfg.repeats)
+        mjn, mjn_facts = episode_seconds(sc, pop, mujoco_plant, cfg.repeats)
+        mjsame, _ = episode_seconds(sc, base * cfg.population, mujoco_plant, cfg.repeats)
         say(quiet, f"{name}: linear episodes")
-        li1, _ = episode_seconds(sc, base, LINEAR, cfg.repeats)
-        lin, lin_facts = episode_seconds(sc, pop, LINEAR, cfg.repeats)
+        li1, _ = episode_seconds(sc, base, linear_plant, cfg.repeats)
+        lin, lin_facts = episode_seconds(sc, pop, linear_plant, cfg.repeats)
         say(quiet, f"{name}: naive reference")
-        naive = naive_seconds(sc, cfg.naive_repeats)
+        naive = naive_seconds(sc, cfg.naive_repeats, mujoco_plant)
         raw = {"floor_ms": floor, "mujoco_episode_ms": mj1, "mujoco_episode_batched_ms": mjn,
                "mujoco_episode_batched_same_ms": mjsame, "linear_episode_ms": li1,
                "linear_episode_batched_ms": lin, "naive_episode_ms": naive}
@@ -137,7 +141,7 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         res: dict[str, Any] = {k: s[HEADLINE] for k, s in stats.items()}
         res["duration_s"] = sc.duration
         res["samples"] = sc.n_steps
-        res["physics_steps"] = round(sc.duration / MUJOCO.timestep)
+        res["physics_steps"] = round(sc.duration / mujoco_plant.timestep)
         fl, nv = res["floor_ms"], res["naive_episode_ms"]
         res["ratios"] = {k[:-3]: {"over_floor": res[k] / fl, "speedup_vs_naive": nv / res[k]}
                          for k in (*_EPISODE_KEYS, "mujoco_episode_batched_same_ms")}
@@ -145,14 +149,15 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
                              "baseline_mujoco": mj1_facts,
                              "horizons": [c.gains[sc.planes[0]].horizon for c in pop]}
         say(quiet, f"{name}: batch floor and time breakdowns")
-        batch_floor = floor_seconds(sc, max(1, cfg.floor_repeats // 6), n_vehicles=cfg.population)
+        batch_floor = floor_seconds(sc, max(1, cfg.floor_repeats // 6), mujoco_plant,
+                                    n_vehicles=cfg.population)
         stats["floor_batch_per_vehicle_ms"] = time_stats(batch_floor, 1e3 / cfg.population)
         res["floor_batch_per_vehicle_ms"] = stats["floor_batch_per_vehicle_ms"][HEADLINE]
         res["breakdown_ms"] = {
-            "mujoco_episode": episode_breakdown(sc, base, MUJOCO),
-            "mujoco_episode_batched": episode_breakdown(sc, pop, MUJOCO),
-            "linear_episode": episode_breakdown(sc, base, LINEAR),
-            "naive_episode": naive_breakdown(sc)}
+            "mujoco_episode": episode_breakdown(sc, base, mujoco_plant),
+            "mujoco_episode_batched": episode_breakdown(sc, pop, mujoco_plant),
+            "linear_episode": episode_breakdown(sc, base, linear_plant),
+            "naive_episode": naive_breakdown(sc, mujoco_plant)}
         res["detail"] = stats
         out[name] = res
 
@@ -161,7 +166,7 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
     for h in HORIZONS:
         times, paths, per_sc, mismatch = [], [], {}, 0.0
         for name in SCENARIOS:
-            s = mpc_solve_samples(bench_scenario(name, cfg), h, cfg.solve_replays)
+            s = mpc_solve_samples(bench_scenario(name, cfg), h, cfg.solve_replays, mujoco_plant)
             times += s["times"]
             paths += s["paths"]
             mismatch = max(mismatch, s["replay_max_abs_diff"])
@@ -173,7 +178,7 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
     say(quiet, f"population of {cfg.population} on 1 and {cfg.workers} workers")
     sc = bench_scenario("heading", cfg)
     pool = population_seconds(sc, sample_population(sc, cfg.population, cfg.seed), cfg.workers,
-                              cfg.pool_repeats)
+                              cfg.pool_repeats, mujoco_plant)
     key_n = f"workers_{cfg.workers}"
     med = {k: time_stats(pool[k])[HEADLINE] for k in ("workers_1", key_n, "workers_1_split")}
     out[f"population_{cfg.population}"] = {
