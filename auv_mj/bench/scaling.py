@@ -23,7 +23,7 @@ import numpy as np
 
 from auv_mj.bench.common import MPC_OPTIONS, MUJOCO, time_calls, sample_population
 from auv_mj.bench.measure import method_timers
-from auv_mj.closedloop import Controller, run_episodes
+from auv_mj.closedloop import Controller, PlantOptions, run_episodes
 from auv_mj.plant.mujoco_plant import MujocoPlant
 from auv_mj.scenarios import Scenario, scenario_from_dict
 
@@ -39,16 +39,17 @@ def _scaling_task(spec: Mapping[str, Any]) -> dict[str, Any]:
     sc = scenario_from_dict(spec["scenario"])
     ctrls = sample_population(sc, spec["size"], spec["seed"])
     warm = dataclasses.replace(sc, duration=1.0)
-    run_episodes(warm, ctrls[:1], plant=MUJOCO, mpc=MPC_OPTIONS)
+    plant = spec["plant"]
+    run_episodes(warm, ctrls[:1], plant=plant, mpc=MPC_OPTIONS)
     with method_timers({"build": [(MujocoPlant, "__init__")]}) as acc:
-        times = time_calls(lambda: run_episodes(sc, ctrls, plant=MUJOCO, mpc=MPC_OPTIONS),
+        times = time_calls(lambda: run_episodes(sc, ctrls, plant=plant, mpc=MPC_OPTIONS),
                        spec["repeats"], warmup=0)
     return {"size": spec["size"], "seconds": times, "build_s": acc["build"] / len(times),
             "max_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
 
 
 def scaling_table(scenario: Scenario, sizes: Sequence[int] = BATCH_SIZES, seed: int = 0,
-                  repeats: int = 3) -> dict[str, Any]:
+                  repeats: int = 3, *, plant: PlantOptions = MUJOCO) -> dict[str, Any]:
     """Per-vehicle episode time (ms) and peak memory for each batch size (one process each);
     ``scenario`` is shortened to :data:`SCALING_DURATION` (the cost per vehicle-sample is what is
     compared)."""
@@ -60,7 +61,8 @@ def scaling_table(scenario: Scenario, sizes: Sequence[int] = BATCH_SIZES, seed: 
         reps = max(1, repeats if size < 1000 else 1)
         with concurrent.futures.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
             r = pool.submit(this._scaling_task, {"scenario": scenario.to_dict(), "size": size,
-                                                 "seed": seed, "repeats": reps}).result()
+                                                 "seed": seed, "repeats": reps,
+                                                 "plant": plant}).result()
         best = min(r["seconds"])
         rows.append({"batch": size, "per_vehicle_ms": best / size * 1e3,
                      "per_vehicle_without_build_ms": (best - r["build_s"]) / size * 1e3,
@@ -78,12 +80,12 @@ def _dask_task(spec: Mapping[str, Any]) -> dict[str, Any]:
     t0 = time.perf_counter()
     sc = scenario_from_dict(spec["scenario"])
     ctrls = [Controller.from_dict(c) for c in spec["controllers"]]
-    results = run_episodes(sc, ctrls, plant=MUJOCO, mpc=MPC_OPTIONS)
+    results = run_episodes(sc, ctrls, plant=spec["plant"], mpc=MPC_OPTIONS)
     return {"seconds": time.perf_counter() - t0, "fitness": [r.fitness for r in results]}
 
 
 def dask_seconds(scenario: Scenario, controllers: Sequence[Controller], workers: int,
-                 repeats: int) -> dict[str, Any] | None:
+                 repeats: int, *, plant: PlantOptions = MUJOCO) -> dict[str, Any] | None:
     """Wall time (s) of the population dealt into ``workers`` shares on a local Dask cluster
     (``workers`` processes, one thread each), after a warm-up round; None if ``distributed`` is
     not installed."""
@@ -94,7 +96,7 @@ def dask_seconds(scenario: Scenario, controllers: Sequence[Controller], workers:
     this = importlib.import_module("auv_mj.bench.scaling")
     n = len(controllers)
     shares = [list(range(i, n, workers)) for i in range(workers)]
-    base = {"scenario": scenario.to_dict()}
+    base = {"scenario": scenario.to_dict(), "plant": plant}
     specs = [{**base, "controllers": [controllers[i].to_dict() for i in s]} for s in shares]
     t0 = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,

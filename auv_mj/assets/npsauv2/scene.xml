@@ -1,7 +1,7 @@
 <!--
   NPS AUV II in open water: includes the vehicle (npsauv2.xml) and adds light, a sea surface at
   z = 0 and a sea floor at 60 m depth (display only: contacts are disabled in the vehicle model).
-  MuJoCo world frame NWU (z up): a depth of 20 m is z = -20. The keyframe "cruise" starts the
+  MuJoCo world frame NWU (z up): a depth of 20 m is z = -20. The keyframe "cruise" (in npsauv2.xml) starts the
   vehicle at 20 m depth at the design speed 1.8288 m/s with the propeller at its steady 1455.3 rpm.
 
   python -m mujoco.viewer --mjcf=assets/npsauv2/scene.xml
@@ -15,7 +15,8 @@
   <visual>
     <headlight diffuse="0.5 0.55 0.6" ambient="0.25 0.3 0.35" specular="0 0 0"/>
     <rgba haze="0.05 0.25 0.4 1" fog="0.05 0.25 0.4 1"/>
-    <map fogstart="3" fogend="12" znear="0.05" zfar="200"/>
+    <!-- fog thins with range: the vehicle (at 20 m) and the floor 40 m below stay visible -->
+    <map fogstart="15" fogend="90" znear="0.05" zfar="300"/>
     <global azimuth="140" elevation="-15"/>
   </visual>
 
@@ -28,16 +29,12 @@
   </asset>
 
   <worldbody>
-    <light name="sun" pos="0 0 30" dir="0 0 -1" directional="true" diffuse="0.6 0.7 0.8"/>
+    <!-- no shadows: the translucent sea surface would shade everything below it -->
+    <light name="sun" pos="0 0 30" dir="0 0 -1" directional="true" diffuse="0.6 0.7 0.8"
+           castshadow="false"/>
     <geom name="sea_surface" type="plane" size="0 0 0.05" pos="0 0 0" material="surface"
           contype="0" conaffinity="0"/>
     <geom name="sea_floor" type="plane" size="0 0 0.05" pos="0 0 -60" material="seabed"
           contype="0" conaffinity="0"/>
-    <camera name="chase" mode="targetbody" target="hull" pos="-4 -7 -18"/>
   </worldbody>
-
-  <keyframe>
-    <key name="cruise" qpos="0 0 -20 1 0 0 0" qvel="1.8288 0 0 0 0 0"
-         act="0 0 0 0 1455.3128" ctrl="0 0 0 0 1455.3128"/>
-  </keyframe>
 </mujoco>

@@ -48,6 +48,9 @@
                 fullinertia="2017.7450152905199 13566.74501529052 13587 -13.58 -13.58 13.58"/>
       <geom name="hull" type="capsule" fromto="-2.385 0 0 2.385 0 0" size="0.265" material="hull"/>
       <site name="co" pos="0 0 0" size="0.05"/>
+      <!-- chase camera: follows the vehicle's position (world-fixed orientation), behind and above
+           on the starboard quarter, looking at the hull -->
+      <camera name="chase" mode="track" pos="-9 -5 3" xyaxes="0.5 -0.866 0 0.2 0.115 0.973"/>
       <site name="cg" pos="0 0 -0.061" size="0.05" rgba="1 0 0 1"/>
 
       <!-- control surfaces: body frames at the hinge lines (display geometry, see README) -->
@@ -93,4 +96,11 @@
     <general name="bow_plane_starboard" class="fin" site="bow_plane_starboard"/>
     <general name="propeller" class="propeller" site="propeller"/>
   </actuator>
+
+  <!-- cruise: 20 m depth (z = -20 in NWU), the design speed 1.8288 m/s, the propeller at its steady
+       1455.3 rpm = 1.8288 / 0.012 rad/s (the batch models drop keyframes and set their own state) -->
+  <keyframe>
+    <key name="cruise" qpos="0 0 -20 1 0 0 0" qvel="1.8288 0 0 0 0 0"
+         act="0 0 0 0 1455.3128" ctrl="0 0 0 0 1455.3128"/>
+  </keyframe>
 </mujoco>
