@@ -8,7 +8,9 @@ Claims:
    IBKA improves both metrics; the magnitudes are reported beside the paper's (the paper's model
    coefficients are unpublished, so they are not expected to match).
 2. *IBKA is the best algorithm* of the comparison. Checked by best run (the paper's criterion), by
-   median over runs, and by rank-sum tests (p < 0.05), at equal iterations and at equal evaluations.
+   median over runs, and by tests over runs, at equal iterations and at equal evaluations: the
+   Wilcoxon signed-rank test on seed-paired runs (the rank-sum test where runs are not paired),
+   Holm-adjusted over the comparisons of the study; "significantly" means adjusted p < 0.05.
 """
 
 from __future__ import annotations
@@ -85,10 +87,10 @@ def ranking(summary: Mapping[str, Any], block: str) -> dict[str, Any] | None:
     by_best = sorted(algs, key=lambda a: (_inf(s[a]["best"]), a != "ibka"))
     by_median = sorted(algs, key=lambda a: (_inf(s[a]["median"]), a != "ibka"))
     others = [a for a in algs if a != "ibka"]
-    sig_better = [a for a in others if rs.get(a, {}).get("p_value") is not None
-                  and rs[a]["p_value"] < ALPHA and _inf(s["ibka"]["median"]) < _inf(s[a]["median"])]
-    sig_worse = [a for a in others if rs.get(a, {}).get("p_value") is not None
-                 and rs[a]["p_value"] < ALPHA and _inf(s["ibka"]["median"]) > _inf(s[a]["median"])]
+    sig_better = [a for a in others if _adjusted(rs, a) < ALPHA
+                  and _inf(s["ibka"]["median"]) < _inf(s[a]["median"])]
+    sig_worse = [a for a in others if _adjusted(rs, a) < ALPHA
+                 and _inf(s["ibka"]["median"]) > _inf(s[a]["median"])]
     return {"order_by_best": _order(by_best, s, "best"),
             "order_by_median": _order(by_median, s, "median"),
             "ibka_first_by_best": by_best[0] == "ibka",
@@ -96,7 +98,14 @@ def ranking(summary: Mapping[str, Any], block: str) -> dict[str, Any] | None:
             "ibka_alone_first_by_best": _alone_first(by_best, s, "best"),
             "ibka_alone_first_by_median": _alone_first(by_median, s, "median"),
             "significantly_better_than": sig_better, "significantly_worse_than": sig_worse,
-            "p_values": {a: rs.get(a, {}).get("p_value") for a in others}}
+            "p_values": {a: rs.get(a, {}).get("p_holm") for a in others},
+            "tests": {a: rs.get(a, {}).get("test") for a in others}}
+
+
+def _adjusted(rs: Mapping[str, Any], alg: str) -> float:
+    """The Holm-adjusted primary p-value of ``alg`` against IBKA (NaN when there is none)."""
+    p = rs.get(alg, {}).get("p_holm")
+    return math.nan if p is None else float(p)
 
 
 def _order(order: list[str], s: Mapping[str, Any], key: str) -> str:
@@ -147,8 +156,10 @@ def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
     lines = ["# The paper's headline claims, checked", "",
              "Claim 1: IBKA improves IAE and ITAE over the non-optimised MPC (paper: heading W1 "
              "-5.97 % / -18.24 %, W2 -6.29 % / -16.50 %, depth W3 -91.86 % / -94.78 %). "
-             "Claim 2: IBKA is the best of the compared algorithms. p-values: two-sided rank-sum "
-             f"tests over runs, significant at {ALPHA}.", ""]
+             "Claim 2: IBKA is the best of the compared algorithms. p-values: two-sided Wilcoxon "
+             "signed-rank tests on seed-paired runs (rank-sum where runs are not paired), "
+             f"Holm-adjusted over the comparisons of each study; significant: p_Holm < {ALPHA}.",
+             ""]
     for c in claims:
         lines.append(f"## {c['experiment']} ({c['plant']} plant, {c['speed']:g} m/s, "
                      f"scenario {c['scenario']})")
@@ -181,7 +192,7 @@ def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
             r = c.get(key)
             if not r:
                 continue
-            ps = ", ".join(f"{a} p = {v:.3g}" if v is not None and math.isfinite(v) else f"{a} p = -"
+            ps = ", ".join(f"{a} p_Holm = {v:.3g}" if v is not None and math.isfinite(v) else f"{a} p_Holm = -"
                            for a, v in r["p_values"].items())
             lines.append(f"IBKA best at {label}: by best run {_first(r, 'best')} "
                          f"(order {r['order_by_best']}); by median "

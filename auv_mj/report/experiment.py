@@ -7,7 +7,8 @@
   algorithm's full budget, the paper's comparison) and at equal evaluations (every algorithm cut at
   the smallest budget of any algorithm), rank-sum tests against IBKA, the best run.
 * ``tables/results.md|csv``: the paper's Tables 3-10 layout (the best run's Q, R, Np, fitness and
-  metrics) with median, IQR, the p-value against IBKA and the A12 effect size; ``tables/
+  metrics) with median, IQR, the p-values against IBKA (``p_rank_sum``, ``p_signed_rank`` on
+  seed-paired runs, ``p_holm`` the Holm-adjusted primary one) and A12 with its bootstrap CI; ``tables/
   equal_evaluations.md|csv`` the same statistics at equal evaluations; the baseline alongside.
 * ``figures/``: convergence against iterations and against evaluations (mean with a 95 %
   confidence band over runs; also the geometric mean, ``*_geomean.png``), and the closed-loop responses of each algorithm's best controller against the
@@ -129,7 +130,9 @@ def results_table(summary: Mapping[str, Any], stats_key: str) -> tuple[list[str]
         cols = [("algorithm", alg)] + _gain_columns(best["best_controller"])
         cols += [("best fitness", s["best"])] + _metric_columns(best["metrics"])
         cols += [("median", s["median"]), ("IQR", s["iqr"]), ("runs", s["n"]),
-                 ("p vs IBKA", rs.get("p_value")), ("A12", rs.get("a12"))]
+                 ("p_rank_sum", rs.get("p_rank_sum")), ("p_signed_rank", rs.get("p_signed_rank")),
+                 ("p_holm", rs.get("p_holm")), ("A12", rs.get("a12")),
+                 ("A12 95% CI", _interval(rs.get("a12_low"), rs.get("a12_high")))]
         header = header or [c[0] for c in cols]
         rows.append([c[1] for c in cols])
     base = summary.get("baseline")
@@ -138,6 +141,10 @@ def results_table(summary: Mapping[str, Any], stats_key: str) -> tuple[list[str]
         cols += [("best fitness", base["fitness"])] + _metric_columns(base["metrics"])
         rows.append([c[1] for c in cols] + [None] * (len(header) - len(cols)))
     return header or [], rows
+
+
+def _interval(lo: float | None, hi: float | None) -> str | None:
+    return None if lo is None or hi is None else f"{lo:.2f}-{hi:.2f}"
 
 
 def write_table(root: Path, name: str, header: list[str], rows: list[list[Any]], title: str) -> None:
@@ -299,14 +306,14 @@ def build_reports(root: str | Path) -> list[dict[str, Any]]:
 
 def overview(summaries: Sequence[Mapping[str, Any]]) -> str:
     """One line per (experiment, algorithm): best and median fitness, and the baseline's."""
-    lines = ["| experiment | plant | speed | algorithm | best | median | IQR | p vs IBKA | "
+    lines = ["| experiment | plant | speed | algorithm | best | median | IQR | p_holm vs IBKA | "
              "baseline | wall time (s) |", "|" + "---|" * 10]
     for s in summaries:
         block = s["equal_iterations"]
         base = (s.get("baseline") or {}).get("fitness")
         for alg in s["algorithms"]:
             st = block["summary"][alg]
-            p = block.get("ranksum_vs_ibka", {}).get(alg, {}).get("p_value")
+            p = block.get("ranksum_vs_ibka", {}).get(alg, {}).get("p_holm")
             lines.append(f"| {s['experiment']} | {s['plant']} | {s['speed']:g} | {alg} | "
                          f"{cell(st['best'])} | {cell(st['median'])} | {cell(st['iqr'])} | "
                          f"{cell(p)} | {cell(base)} | {cell(s.get('wall_time_s'))} |")

@@ -1,4 +1,4 @@
-"""Statistics over tuning runs: summaries, rank-sum tests and convergence curves.
+"""Statistics over tuning runs: summaries, paired and unpaired tests, effect sizes, convergence curves.
 
 Every function takes a list of *run dicts*, one per tuning run, as the experiment runner stores
 them (see :func:`run_record`)::
@@ -14,7 +14,9 @@ Conventions (documented once, used everywhere):
 
 * **Non-finite fitness.** ``None`` (JSON's rendering of inf), NaN, +inf and -inf all count as
   +inf, as in :func:`auv_mj.optim.minimize`: a failed run is worse than every finite one. Order
-  statistics (best, quartiles, median, worst) and the rank-sum test include these +inf values.
+  statistics (best, quartiles, median, worst) and the rank-sum test include these +inf values;
+  the signed-rank test replaces them by one sentinel worse than every finite value of the pair
+  of samples (so a failed run loses every pair against a finite one and ties another failure).
   Means, standard deviations and confidence bands use only the finite values; every such result
   carries the count it was computed from (``n_finite``).
 * **Quantiles** are numpy's default (linear interpolation, "type 7"), extended to +inf: a quantile
@@ -27,6 +29,14 @@ Conventions (documented once, used everywhere):
   first record). Within an iteration improvements are credited when the iteration ends, so the
   curve is conservative (never better than the truth). If the run dict's ``nfev`` exceeds the
   last record's, ``(nfev, best_fitness)`` is added as a final record.
+* **Comparisons against a reference** (:func:`ranksum_vs`). Runs of different algorithms that
+  record the same ``seed`` are paired (the runner gives run i of every algorithm the same seed):
+  the primary test is then the two-sided Wilcoxon signed-rank test on the pairs; without seeds
+  (or fewer than 2 common seeds) it is the two-sided Mann-Whitney rank-sum test, which is always
+  reported beside it. Holm's correction runs over the comparisons of one call (one study's block),
+  and ``significant`` uses the Holm-adjusted primary p-value. A12 carries a percentile bootstrap
+  confidence interval (:data:`BOOTSTRAP_RESAMPLES` resamples, seeded with :data:`BOOTSTRAP_SEED`;
+  paired samples are resampled by pair).
 * **Ends of runs.** Curves extend to the longest run of each algorithm; a run that ended earlier
   keeps its final best-so-far (``n_active`` counts the runs that actually reached each point).
 
@@ -60,11 +70,19 @@ from auv_mj.report.convergence import (
 
 # rank-sum test: exact permutation distribution (tie-aware) up to this many partitions
 EXACT_PERMUTATION_LIMIT = 50_000
+# A12 confidence intervals: percentile bootstrap with a fixed seed (results are reproducible)
+BOOTSTRAP_RESAMPLES = 2000
+BOOTSTRAP_SEED = 20260417
+CONFIDENCE = 0.95
 
 __all__ = [
+    "BOOTSTRAP_RESAMPLES",
+    "BOOTSTRAP_SEED",
+    "CONFIDENCE",
     "EXACT_PERMUTATION_LIMIT",
     "Curve",
     "a12",
+    "a12_interval",
     "as_fitness",
     "best_at_evaluations",
     "convergence_by_evaluations",
@@ -76,7 +94,9 @@ __all__ = [
     "ranksum_test",
     "ranksum_vs",
     "run_record",
+    "signed_rank_test",
     "summary_by_algorithm",
+    "with_worst_sentinel",
 ]
 
 
@@ -129,6 +149,64 @@ def a12(x: Any, y: Any) -> float:
     less = (x[:, None] < y[None, :]).sum()
     ties = (x[:, None] == y[None, :]).sum()
     return float((less + 0.5 * ties) / (x.size * y.size))
+
+
+def a12_interval(
+    x: Any,
+    y: Any,
+    paired: bool = False,
+    level: float = CONFIDENCE,
+    resamples: int = BOOTSTRAP_RESAMPLES,
+    seed: int = BOOTSTRAP_SEED,
+) -> tuple[float, float]:
+    """Percentile bootstrap confidence interval of :func:`a12` (``level`` two-sided).
+
+    Unpaired: each sample is resampled with replacement on its own; ``paired`` (x[i] and y[i] from
+    one seed, equal lengths): the pairs are resampled. Deterministic for a given ``seed``.
+    ``(NaN, NaN)`` when a sample is empty.
+    """
+    x, y = as_fitness(x).ravel(), as_fitness(y).ravel()
+    if x.size == 0 or y.size == 0:
+        return math.nan, math.nan
+    if paired and x.size != y.size:
+        raise ValueError(f"paired samples of different lengths ({x.size}, {y.size})")
+    rng = np.random.default_rng(seed)
+    ix = rng.integers(0, x.size, size=(resamples, x.size))
+    iy = ix if paired else rng.integers(0, y.size, size=(resamples, y.size))
+    xs, ys = x[ix][:, :, None], y[iy][:, None, :]
+    boot = ((xs < ys).sum(axis=(1, 2)) + 0.5 * (xs == ys).sum(axis=(1, 2))) / (x.size * y.size)
+    lo, hi = np.quantile(boot, [(1 - level) / 2, (1 + level) / 2])
+    return float(lo), float(hi)
+
+
+def with_worst_sentinel(x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Both samples with non-finite values replaced by one value worse than every finite one
+    (``max + |max| + 1``; 1.0 if nothing is finite), for tests that need finite numbers."""
+    x, y = as_fitness(x).ravel(), as_fitness(y).ravel()
+    fin = np.concatenate([x[np.isfinite(x)], y[np.isfinite(y)]])
+    worst = (fin.max() + abs(fin.max()) + 1.0) if fin.size else 1.0
+    return np.where(np.isfinite(x), x, worst), np.where(np.isfinite(y), y, worst)
+
+
+def signed_rank_test(x: Any, y: Any) -> dict[str, Any]:
+    """Two-sided Wilcoxon signed-rank test of paired samples (x[i] with y[i]).
+
+    Non-finite values become :func:`with_worst_sentinel`'s value. Zero differences are dropped
+    (``zero_method="wilcox"``); scipy picks the exact or the normal distribution. Returns
+    ``n_pairs``, ``p_value`` (NaN for fewer than 2 pairs, 1.0 when every pair ties) and
+    ``median_difference`` (median of y - x: > 0 means x tends to be better, i.e. smaller).
+    """
+    a, b = with_worst_sentinel(x, y)
+    if a.size != b.size:
+        raise ValueError(f"paired samples of different lengths ({a.size}, {b.size})")
+    d = b - a
+    if d.size < 2:
+        return {"n_pairs": int(d.size), "p_value": math.nan, "median_difference": math.nan}
+    if np.all(d == 0):
+        p = 1.0
+    else:
+        p = float(sps.wilcoxon(a, b, zero_method="wilcox", alternative="two-sided").pvalue)
+    return {"n_pairs": int(d.size), "p_value": p, "median_difference": float(np.median(d))}
 
 
 def _magnitude(a: float) -> str:
@@ -205,22 +283,36 @@ def holm(p: Sequence[float]) -> list[float]:
 _holm = holm  # the former private name
 
 
+def _seed_pairs(
+    ref: Sequence[Mapping[str, Any]], other: Sequence[Mapping[str, Any]], key: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """The two groups' values on their common seeds (in seed order); empty when a run lacks one."""
+    if any(r.get("seed") is None for r in (*ref, *other)):
+        return np.empty(0), np.empty(0)
+    a = {r["seed"]: r.get(key) for r in ref}
+    b = {r["seed"]: r.get(key) for r in other}
+    common = sorted(set(a) & set(b))
+    return as_fitness([a[s] for s in common]), as_fitness([b[s] for s in common])
+
+
 def ranksum_vs(
     runs: Iterable[Mapping[str, Any]],
     reference: str = "ibka",
     key: str = "best_fitness",
     alpha: float = 0.05,
 ) -> dict[str, dict[str, Any]]:
-    """Two-sided Mann-Whitney U test of ``reference`` against every other algorithm.
+    """``reference`` against every other algorithm: paired and unpaired tests, A12 with its CI.
 
     Per other algorithm (in order of appearance): ``n_ref``, ``n``, ``median_ref``, ``median``,
-    the fields of :func:`ranksum_test` (``U``, ``p_value``, ``method``, ``a12``,
-    ``rank_biserial``; A12 > 0.5 means the reference tends to be better), ``magnitude`` of A12
-    (negligible / small / medium / large, Vargha & Delaney 2000), ``p_holm`` (Holm-adjusted over
+    the fields of :func:`ranksum_test` (``U``, ``p_value`` = the rank-sum p, ``method``, ``a12``,
+    ``rank_biserial``; A12 > 0.5 means the reference tends to be better), ``p_rank_sum`` (the
+    same p), ``a12_low`` / ``a12_high`` (:func:`a12_interval`, by pair when paired),
+    ``magnitude`` of A12 (negligible / small / medium / large, Vargha & Delaney 2000);
+    ``n_pairs`` and ``p_signed_rank`` (:func:`signed_rank_test` on the runs of common seeds; NaN
+    without seeds), ``test`` (``"signed-rank"`` when at least 2 runs pair by seed, else
+    ``"rank-sum"``) and ``p_primary`` (that test's p); ``p_holm`` (Holm-adjusted primary p over
     the comparisons in this call), ``better`` (the algorithm with the lower median, or ``"tie"``)
-    and ``significant`` (``p_value < alpha``; False when p is NaN).
-
-    ``p_value`` is NaN when a sample has fewer than 2 runs and 1.0 when all values are equal.
+    and ``significant`` (``p_holm < alpha``; False when p is NaN).
     """
     groups = group_by_algorithm(runs)
     if reference not in groups:
@@ -234,6 +326,11 @@ def ranksum_vs(
         other = fitness_values(group, key)
         med = float(quantile(other, 0.5))
         test = ranksum_test(ref, other)
+        pa, pb = _seed_pairs(groups[reference], group, key)
+        paired = pa.size >= 2
+        signed = signed_rank_test(pa, pb) if paired else {"n_pairs": int(pa.size),
+                                                          "p_value": math.nan}
+        lo, hi = a12_interval(pa, pb, paired=True) if paired else a12_interval(ref, other)
         better = reference if med_ref < med else alg if med < med_ref else "tie"
         out[alg] = {
             "n_ref": int(ref.size),
@@ -241,10 +338,17 @@ def ranksum_vs(
             "median_ref": med_ref,
             "median": med,
             **test,
+            "p_rank_sum": test["p_value"],
+            "a12_low": lo,
+            "a12_high": hi,
             "magnitude": _magnitude(test["a12"]),
+            "n_pairs": signed["n_pairs"],
+            "p_signed_rank": signed["p_value"],
+            "test": "signed-rank" if paired else "rank-sum",
+            "p_primary": signed["p_value"] if paired else test["p_value"],
             "better": better,
-            "significant": bool(test["p_value"] < alpha),
         }
-    for alg, p in zip(out, holm([v["p_value"] for v in out.values()]), strict=True):
+    for alg, p in zip(out, holm([v["p_primary"] for v in out.values()]), strict=True):
         out[alg]["p_holm"] = p
+        out[alg]["significant"] = bool(p < alpha)
     return out

@@ -32,13 +32,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import stats as sps
 
 from auv_mj.experiment.runner import run_budget
 from auv_mj.study.store import ResultStore, write_json_atomic, write_text_atomic
 from auv_mj.report.basics import as_fitness, group_by_algorithm, quantile
 from auv_mj.report.convergence import convergence_by_evaluations
-from auv_mj.report.stats import holm
+from auv_mj.report.stats import holm, signed_rank_test
 
 REFERENCE = "ibka"
 TARGETS = (0.01, 0.05)
@@ -81,25 +80,6 @@ def _iqr(v: np.ndarray) -> tuple[float, float, float]:
     return float(q[1]), float(q[0]), float(q[2])
 
 
-def _sentinel(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    fin = np.concatenate([x[np.isfinite(x)], y[np.isfinite(y)]])
-    worst = (fin.max() + abs(fin.max()) + 1.0) if fin.size else 1.0
-    return np.where(np.isfinite(x), x, worst), np.where(np.isfinite(y), y, worst)
-
-
-def paired_test(ref: np.ndarray, other: np.ndarray) -> dict[str, Any]:
-    """Two-sided Wilcoxon signed-rank test of paired samples (p = 1 when all pairs tie)."""
-    a, b = _sentinel(as_fitness(ref), as_fitness(other))
-    d = b - a
-    if d.size < 2:
-        return {"n_pairs": int(d.size), "p_value": math.nan, "median_difference": math.nan}
-    if np.all(d == 0):
-        p = 1.0
-    else:
-        p = float(sps.wilcoxon(a, b, zero_method="wilcox", alternative="two-sided").pvalue)
-    return {"n_pairs": int(d.size), "p_value": p, "median_difference": float(np.median(d))}
-
-
 def analyse(studies: Mapping[str, Mapping[int, list[dict[str, Any]]]]) -> dict[str, Any]:
     """Every number of the tuners report (see the module docstring)."""
     out: dict[str, Any] = {"targets": list(TARGETS), "studies": {}}
@@ -139,7 +119,7 @@ def analyse(studies: Mapping[str, Mapping[int, list[dict[str, Any]]]]) -> dict[s
                         continue
                     mine = {r["run"]: r.get("best_fitness") for r in group}
                     common = sorted(set(ref) & set(mine))
-                    test = paired_test(np.array([ref[i] for i in common], dtype=object),
+                    test = signed_rank_test(np.array([ref[i] for i in common], dtype=object),
                                        np.array([mine[i] for i in common], dtype=object))
                     block.append({"study": study, "budget": budget, "algorithm": alg, **test})
                 for b, p in zip(block, holm([b["p_value"] for b in block]), strict=True):

@@ -408,3 +408,77 @@ def test_end_to_end_max_evals_partial_iteration() -> None:
     assert ce.x.tolist() == [10, 31, 52, 73, 94, 100]
     assert ce.values[0, -1] == res.fun
     assert best_at_evaluations([run], 100)[0]["best_fitness"] == res.fun
+
+
+# --------------------------------------------------------------------------------------------------
+# Paired tests, Holm on the primary test, A12 intervals
+# --------------------------------------------------------------------------------------------------
+
+
+def _seeded_runs(alg: str, values: list) -> list[dict]:
+    return [{"algorithm": alg, "run": i, "seed": 100 + i, "best_fitness": v}
+            for i, v in enumerate(values)]
+
+
+def test_ranksum_vs_pairs_by_seed_and_adjusts_the_signed_rank_p() -> None:
+    rng = np.random.default_rng(7)
+    base = rng.normal(10.0, 3.0, 12)  # a seed effect shared by every algorithm (CRN)
+    runs = (_seeded_runs("ibka", base.tolist())
+            + _seeded_runs("woa", (base - 0.1).tolist())  # better on every seed, by little
+            + _seeded_runs("pso", (base + rng.normal(0, 0.01, 12)).tolist()))
+    r = ranksum_vs(runs, reference="ibka")
+    woa = r["woa"]
+    assert woa["test"] == "signed-rank" and woa["n_pairs"] == 12
+    # independent: scipy's exact signed-rank on the same pairs; all 12 differences one sign
+    assert woa["p_signed_rank"] == pytest.approx(2 / 2**12)
+    assert woa["p_signed_rank"] == pytest.approx(sps.wilcoxon(base, base - 0.1).pvalue)
+    # the unpaired test cannot see a shift of 0.1 against a spread of 3
+    assert woa["p_rank_sum"] > 0.5 and woa["p_rank_sum"] == woa["p_value"]
+    # Holm over two comparisons: the smaller p doubles, the larger stays (or takes the first)
+    assert woa["p_signed_rank"] < r["pso"]["p_signed_rank"]
+    assert woa["p_holm"] == pytest.approx(2 * woa["p_signed_rank"])
+    assert r["pso"]["p_holm"] == pytest.approx(max(2 * woa["p_signed_rank"],
+                                                   r["pso"]["p_signed_rank"]))
+    assert woa["significant"] and woa["better"] == "woa"
+
+
+def test_significance_uses_the_holm_adjusted_p() -> None:
+    # five comparisons, each on 6 pairs of one sign: raw p = 2/2**6 = 0.031 each
+    base = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    runs = _seeded_runs("ibka", base)
+    for k, alg in enumerate(("a", "b", "c", "d", "e")):
+        runs += _seeded_runs(alg, [v + 1.0 + k for v in base])
+    r = ranksum_vs(runs, reference="ibka")
+    for alg in "abcde":
+        assert r[alg]["p_signed_rank"] == pytest.approx(2 / 2**6)  # 0.031: raw p < 0.05
+        assert r[alg]["p_holm"] == pytest.approx(min(1.0, 5 * 2 / 2**6))  # 0.156 after Holm
+        assert not r[alg]["significant"]
+
+
+def test_signed_rank_ties_failures_and_too_few_pairs() -> None:
+    from auv_mj.report.stats import signed_rank_test
+
+    assert signed_rank_test([1.0, 2.0, 3.0], [1.0, 2.0, 3.0])["p_value"] == 1.0
+    assert math.isnan(signed_rank_test([1.0], [2.0])["p_value"])
+    # a failed run (None) loses against any finite one: same p as a large finite value
+    a = [1.0, 2.0, 3.0, 4.0, 5.0]
+    assert signed_rank_test(a, [2.0, 3.0, 4.0, 5.0, None])["p_value"] == pytest.approx(
+        sps.wilcoxon(a, [2.0, 3.0, 4.0, 5.0, 1e9]).pvalue)
+    with pytest.raises(ValueError, match="lengths"):
+        signed_rank_test([1.0, 2.0], [1.0])
+
+
+def test_a12_interval_is_seeded_and_brackets_clear_effects() -> None:
+    from auv_mj.report.stats import a12_interval
+
+    x, y = np.arange(10.0), np.arange(10.0) + 100.0
+    assert a12_interval(x, y) == (1.0, 1.0)  # every resample: x below y
+    rng = np.random.default_rng(3)
+    u, v = rng.normal(0, 1, 15), rng.normal(0.5, 1, 15)
+    lo, hi = a12_interval(u, v)
+    assert a12_interval(u, v) == (lo, hi)  # deterministic
+    assert lo <= a12(u, v) <= hi and 0.0 <= lo < hi <= 1.0
+    assert a12_interval(u, v, seed=1) != (lo, hi)
+    plo, phi = a12_interval(u, v, paired=True)
+    assert 0.0 <= plo <= phi <= 1.0
+    assert all(math.isnan(b) for b in a12_interval([], [1.0]))

@@ -14,7 +14,8 @@ import pytest
 from scipy import stats as sps
 
 from auv_mj.cli import main
-from auv_mj.report.tuners import analyse, paired_test
+from auv_mj.report.stats import signed_rank_test as paired_test
+from auv_mj.report.tuners import analyse
 
 TINY = """\
 name: tiny_tuners
