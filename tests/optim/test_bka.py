@@ -90,12 +90,33 @@ def test_paper_preset_cauchy_per_dimension() -> None:
     assert not np.allclose(ratios, ratios[:, :1])
 
 
-def test_partner_range_30_mapping_uniform_for_pop_10() -> None:
-    """s in 0..29 mapped by s mod pop: exactly uniform when pop divides 30."""
-    rng = np.random.default_rng(0)
-    s = rng.integers(0, 30, size=300_000) % 10
-    c = np.bincount(s, minlength=10)
-    assert abs(c / c.mean() - 1).max() < 0.02
+def _migration_branches(partner_range_30: bool, seed: int) -> list[bool]:
+    """Pop 40: kites 0-29 bad (F 100-129), 30-39 good (F 0-9), leader kite 30. Per kite 31-39
+    inside the box: did it move along y - L (ahead of its partner) rather than L - m y?"""
+    lo, hi = np.full(4, -1e6), np.full(4, 1e6)
+    opt = BKA(lo, hi, max_iter=3, pop_size=40, rng=seed,
+              options={"partner_range_30": partner_range_30})
+    X = opt.ask()
+    opt.tell(X, np.concatenate([100.0 + np.arange(30), np.arange(10.0)]))
+    opt.tell(opt.ask(), np.full(40, np.inf))  # reject every attack move
+    M = opt.ask()
+    L = X[30]
+    ahead = []
+    for i in range(31, 40):
+        d, u = M[i] - X[i], X[i] - L
+        if np.all(np.abs(M[i]) < 1e6) and np.any(d):
+            ahead.append(abs(d @ u) / (np.linalg.norm(d) * np.linalg.norm(u)) > 1 - 1e-9)
+    return ahead
+
+
+def test_partner_range_30_draws_partners_from_the_first_30_kites() -> None:
+    """With the reference's randi([1, 30]) a good kite beyond index 30 only meets the bad first
+    30 as partners, so it always takes the 'ahead' branch; with uniform partners over 40 kites it
+    sometimes meets a better one."""
+    ref = [a for seed in range(3) for a in _migration_branches(True, seed)]
+    uniform = [a for seed in range(3) for a in _migration_branches(False, seed)]
+    assert len(ref) >= 10 and all(ref)
+    assert len(uniform) >= 10 and not all(uniform)
 
 
 def test_lens_opposition_step() -> None:
