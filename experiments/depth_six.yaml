@@ -15,7 +15,8 @@ plant: {kind: linear}
 weights: W3
 search:
   coords: raw
-algorithms: [ibka, bka, woa, pso, ga, gwo]
+algorithms: [ibka, bka, woa, {name: woa, label: woa_dim, options: {per_dimension: true}}, pso, ga,
+  gwo]
 budget: {pop_size: 10, iterations: 30}
 runs: 20
 seed: 2025

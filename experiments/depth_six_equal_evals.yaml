@@ -11,7 +11,8 @@ plant: {kind: linear}
 weights: W3
 search:
   coords: {q: log, r: log, horizon: raw}
-algorithms: [ibka, bka, woa, pso, ga, gwo, cmaes, de]
+algorithms: [ibka, bka, woa, {name: woa, label: woa_dim, options: {per_dimension: true}}, pso, ga,
+  gwo, cmaes, de]
 budget: {pop_size: 10, evaluations: 640}
 runs: 20
 seed: 2025

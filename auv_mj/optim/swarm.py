@@ -79,17 +79,18 @@ class WOAOptions:
 
     a_start: a decreases linearly from a_start; A = 2 a r1 - a, C = 2 r2.
     b: spiral shape constant. p_spiral: probability of the spiral move (paper 0.5).
-    per_dimension: draw A and C per dimension, |A| < 1 tested per dimension (default: the paper's
-        eqs. 2.3-2.4, where r is a random vector). False: one scalar A and C per whale, as the
-        authors' MATLAB code does; every move then shifts all coordinates with the same sign, which
-        stalls the search away from the origin (measured: worse than random search on shifted
-        functions).
+    per_dimension: False (default): one scalar A and C per whale, the original form (the paper's
+        pseudo-code tests one |A| < 1 per whale, and the authors' MATLAB code draws scalars). Every
+        move then shifts all coordinates with the same sign, which stalls the search away from the
+        origin (measured: worse than random search on shifted functions, docs/optim.md). True: A
+        and C drawn per dimension and |A| < 1 tested per dimension, a reading of eqs. 2.3-2.4 with r
+        a random vector; the named variant ``{name: woa, options: {per_dimension: true}}``.
     """
 
     a_start: float = 2.0
     b: float = 1.0
     p_spiral: float = 0.5
-    per_dimension: bool = True
+    per_dimension: bool = False
 
 
 @register("woa")

@@ -32,6 +32,7 @@ COLORS: dict[str, str] = {
     "ibka": "#D55E00",  # vermillion
     "bka": "#0072B2",  # blue
     "woa": "#009E73",  # bluish green
+    "woa_dim": "#637939",  # olive (WOA with A and C per dimension)
     "pso": "#CC79A7",  # reddish purple
     "ga": "#E69F00",  # orange
     "gwo": "#56B4E9",  # sky blue
@@ -61,6 +62,7 @@ LABELS: dict[str, str] = {
     "ibka": "IBKA",
     "bka": "BKA",
     "woa": "WOA",
+    "woa_dim": "WOA (per dimension)",
     "pso": "PSO",
     "ga": "GA",
     "gwo": "GWO",

@@ -88,10 +88,29 @@ def test_pso_velocity_clamp() -> None:
 
 def test_woa_gwo_converge_on_shifted_sphere() -> None:
     f = shifted_sphere(3)
-    for cls in (WOA, GWO):
-        res = minimize(f, f.bounds, method=cls.name, rng=0, max_evals=1500)
+    for cls, options in ((WOA, {"per_dimension": True}), (GWO, {})):
+        res = minimize(f, f.bounds, method=cls.name, rng=0, max_evals=1500, options=options)
         assert res.fun < 0.5, cls.name
-    scalar = minimize(
-        f, f.bounds, method="woa", rng=0, max_evals=1500, options={"per_dimension": False}
-    )
-    assert scalar.options["per_dimension"] is False
+    scalar = minimize(f, f.bounds, method="woa", rng=0, max_evals=1500)
+    assert scalar.options["per_dimension"] is False  # the original per-whale form by default
+
+
+def _woa_one_signed(per_dimension: bool, seed: int) -> list[bool]:
+    """Encircling only (p_spiral 0): x' = r - A |C r - x| with r the leader or a random whale.
+    Per whale: does x' - r have one sign in every coordinate for some candidate r?"""
+    lo, hi = np.full(6, -1e6), np.full(6, 1e6)
+    opt = WOA(lo, hi, max_iter=4, pop_size=8, rng=seed,
+              options={"p_spiral": 0.0, "per_dimension": per_dimension})
+    X = opt.ask()
+    opt.tell(X, np.arange(8.0))
+    Y = opt.ask()
+    return [any(np.all(Y[i] > X[j]) or np.all(Y[i] < X[j]) for j in range(8)) for i in range(8)]
+
+
+def test_woa_per_whale_moves_all_coordinates_with_one_sign() -> None:
+    """Scalar A and C per whale (the default): -A |C r - x| has one sign across coordinates; per
+    dimension it does not."""
+    whale = [ok for seed in range(3) for ok in _woa_one_signed(False, seed)]
+    per_dim = [ok for seed in range(3) for ok in _woa_one_signed(True, seed)]
+    assert all(whale)
+    assert not all(per_dim)
