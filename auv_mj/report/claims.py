@@ -183,8 +183,11 @@ def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
             lines.append(f"IBKA's lens-opposition point replaced the leader in "
                          f"{lens['lens_accepted']} of {lens['lens_evaluations']} iterations "
                          f"({100.0 * lens['lens_accepted'] / lens['lens_evaluations']:.1f} %) over "
-                         f"all runs: where it never does, IBKA is BKA plus one wasted evaluation "
-                         f"per iteration.")
+                         f"all runs. Where it never does, IBKA is BKA plus one wasted evaluation "
+                         f"per iteration, by construction: the lens step draws no random numbers "
+                         f"and runs are seed-paired, so such a run repeats BKA's run of the same "
+                         f"seed exactly; its pair difference is 0 and drops out of the signed-rank "
+                         f"test, which then rests only on the runs where the lens was accepted.")
             lines.append("")
         for key, label in (("ranking_equal_iterations", "equal iterations (the paper's)"),
                            ("ranking_equal_evaluations",
