@@ -349,6 +349,27 @@ def _run_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_findings(p: argparse.ArgumentParser) -> None:
+    p.add_argument("dirs", nargs="+", metavar="DIR", help="results folders of `auv-mj run`")
+    p.add_argument("--out", default=None, help="output folder (default: the first DIR)")
+
+
+def _run_findings(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from auv_mj.report.findings import write_findings
+
+    for d in args.dirs:
+        if not Path(d).is_dir():
+            raise InputError(f"{d}: no such results folder")
+    out = Path(args.out) if args.out else Path(args.dirs[0])
+    command = "auv-mj findings " + " ".join(args.dirs) + (f" --out {args.out}" if args.out else "")
+    result = write_findings(args.dirs, out, command)
+    print(f"auv-mj: {len(result['statements'])} findings of {result['studies']} studies in "
+          f"{out / 'findings.md'}", file=sys.stderr)
+    return 0
+
+
 def _add_view(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", help="a .rrd recording")
 
@@ -430,6 +451,8 @@ COMMANDS: list[Command] = [
     ("run: run an experiment config (tuning runs, then tables, figures, recording, claims)",
      _add_run, _run_run),
     ("report: rebuild tables, figures and claims of a results folder", _add_report, _run_report),
+    ("findings: cross-study findings of results folders, each number traced to its file",
+     _add_findings, _run_findings),
     ("view: open a .rrd recording in the Rerun viewer", _add_view, _run_view),
     ("robustness: controllers tuned on one plant, tested on perturbed MuJoCo plants",
      _add_robustness, _run_robustness),
