@@ -25,6 +25,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from auv_mj.closedloop import Controller, EpisodeResult, baseline_controller, run_episodes
 from auv_mj.errors import InputError
 from auv_mj.experiment.config import ExperimentConfig, build_config
@@ -168,12 +170,18 @@ def best_episodes(cfg: ExperimentConfig, summary: Mapping[str, Any]) -> dict[str
     return dict(zip(names, eps, strict=True))
 
 
-def plot_responses(cfg: ExperimentConfig, episodes: Mapping[str, EpisodeResult], path: Path) -> Path:
-    """Output vs reference, error and fin command per loop (the paper's Figures 3-9 layout)."""
+def plot_responses(cfg: ExperimentConfig, episodes: Mapping[str, EpisodeResult], path: Path,
+                   n_runs: Mapping[str, int] | None = None) -> Path:
+    """Output vs reference, error and fin angle per loop (the paper's Figures 3-9 layout).
+
+    Each algorithm's curve is its best run's controller ("best of N runs" with ``n_runs``); a
+    controller whose response repeats an earlier one exactly is dashed and named "same as ...".
+    The fin panel shows the MPC's command (solid) and the applied angle (thin), with the fin
+    limits (``cfg.mpc.fin_limit_rad``) dashed."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from auv_mj.report.figures import algorithm_color
+    from auv_mj.report.figures import algorithm_color, algorithm_label
 
     planes = cfg.scenario.planes
     fig = Figure(figsize=(7.0 * len(planes), 8.0))
@@ -183,13 +191,27 @@ def plot_responses(cfg: ExperimentConfig, episodes: Mapping[str, EpisodeResult],
         ax_y, ax_e, ax_u = axes[0, j], axes[1, j], axes[2, j]
         first = next(iter(episodes.values())).loops[plane]
         ax_y.plot(next(iter(episodes.values())).t, first.reference, "k--", lw=1.2, label="reference")
+        seen: dict[str, Any] = {}
         for name, ep in episodes.items():
             lp = ep.loops[plane]
             color = "0.45" if name == "non-optimised" else algorithm_color(name)
             style = ":" if name == "non-optimised" else "-"
-            ax_y.plot(ep.t, lp.output, style, color=color, lw=1.4, label=name)
+            label = name if name == "non-optimised" else algorithm_label(name)
+            if n_runs and name in n_runs:
+                label += f" (best of {n_runs[name]} runs)"
+            same = next((k for k, out in seen.items() if np.array_equal(out, lp.output)), None)
+            if same is not None:
+                style, label = "--", f"{label}, same as {algorithm_label(same)}"
+            seen[name] = lp.output
+            ax_y.plot(ep.t, lp.output, style, color=color, lw=1.4, label=label)
             ax_e.plot(ep.t, lp.reference - lp.output, style, color=color, lw=1.2)
-            ax_u.plot(ep.t, [math.degrees(u) for u in lp.command], style, color=color, lw=1.0)
+            ax_u.plot(ep.t, np.degrees(lp.command), style, color=color, lw=1.0)
+            ax_u.plot(ep.t, np.degrees(lp.applied), "-", color=color, lw=0.5, alpha=0.6)
+        limit = math.degrees(cfg.mpc.fin_limit_rad)
+        for sign in (1.0, -1.0):
+            ax_u.axhline(sign * limit, color="0.3", ls="--", lw=0.8)
+        ax_u.set_title(f"fin limits +-{limit:g} deg (dashed); MPC command solid, applied thin",
+                       fontsize=8)
         unit = first.unit
         out = "heading psi" if plane == "steering" else "depth z"
         ax_y.set_ylabel(f"{out} ({unit})")
@@ -200,7 +222,7 @@ def plot_responses(cfg: ExperimentConfig, episodes: Mapping[str, EpisodeResult],
             ax.grid(True, alpha=0.3)
         if plane == "diving":
             ax_y.invert_yaxis()  # depth grows downwards
-        ax_y.legend(fontsize=8, loc="best")
+        ax_y.legend(fontsize=7, loc="best", framealpha=0.8)
         ax_y.set_title(f"{cfg.name}: {plane} ({cfg.plant.kind} plant, {cfg.scenario.speed:g} m/s)")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -217,9 +239,13 @@ def _figures(root: Path, cfg: ExperimentConfig, runs: list[dict], episodes) -> l
         # mean, which reads better on a log axis when runs spread over decades
         for band, suffix in (("mean", ""), ("geomean", "_geomean")):
             p = plot_convergence(runs, root / "figures" / f"convergence_{x}{suffix}.png", x=x,
-                                 band=band, title=f"{cfg.name}: convergence ({cfg.plant.kind} plant)")
+                                 band=band, title=f"{cfg.name}: convergence ({cfg.plant.kind} "
+                                 f"plant, scenario {cfg.scenario.name}, population "
+                                 f"{cfg.budget.pop_size})")
             out.append(str(p))
-    out.append(str(plot_responses(cfg, episodes, root / "figures" / "responses.png")))
+    n_runs = dict(stats.group_by_algorithm(runs))
+    out.append(str(plot_responses(cfg, episodes, root / "figures" / "responses.png",
+                                  n_runs={a: len(g) for a, g in n_runs.items()})))
     return out
 
 

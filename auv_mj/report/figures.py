@@ -117,7 +117,7 @@ def plot_convergence(
     title: str | None = None,
     log_y: bool = True,
     *,
-    ylabel: str = "Best fitness so far",
+    ylabel: str = "Best fitness so far (lower is better)",
     algorithms: Sequence[str] | None = None,
     grid: Any = None,
     confidence: float = 0.95,
