@@ -108,6 +108,15 @@ def build_mpc(model: LinearModel, gains, options: MPCOptions, plane: str) -> MPC
                active_set_warm=options.active_set_warm)
 
 
+def _build(controller: Controller, model: LinearModel, options: MPCOptions, plane: str):
+    """The loop controller of ``controller``'s family for ``plane``."""
+    if controller.family == "mpc":
+        return build_mpc(model, controller.gains[plane], options, plane)
+    from auv_mj.closedloop.families import get_family
+
+    return get_family(controller.family).build(model, controller.gains[plane], options, plane)
+
+
 DEFAULT_PLANT = PlantOptions()
 DEFAULT_MPC = MPCOptions()
 
@@ -132,10 +141,12 @@ def run_episodes(scenario: Scenario, controllers: Sequence[Controller], *,
     w = resolve_weights(scenario, weights)
     model_speed = scenario.speed if mpc.model_speed is None else mpc.model_speed
     models = {p: mpc_model(p, float(model_speed), mpc.model_method, scenario.ts) for p in scenario.planes}
-    mpcs = [{p: build_mpc(models[p], c.gains[p], mpc, p) for p in scenario.planes} for c in controllers]
+    mpcs = [{p: _build(c, models[p], mpc, p) for p in scenario.planes} for c in controllers]
+    # the compiled batch is the mpc family's population form; any other family: one call each
+    compiled = mpc.compiled and all(c.family == "mpc" for c in controllers)
     adapter = _adapter(scenario, plant, n, vehicles)
     try:
-        traces = _simulate(scenario, mpcs, adapter, plant, compiled=mpc.compiled)
+        traces = _simulate(scenario, mpcs, adapter, plant, compiled=compiled)
     finally:
         adapter.close()
     wall = (time.perf_counter() - t0) / n

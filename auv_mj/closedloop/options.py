@@ -37,17 +37,32 @@ class LoopGains:
 
 @dataclasses.dataclass(frozen=True)
 class Controller:
-    """One controller for a scenario: the gains of every loop, by plane name."""
+    """One controller for a scenario: the parameters of every loop, by plane name, of a controller
+    ``family`` (:mod:`auv_mj.closedloop.families`; ``mpc``: :class:`LoopGains`)."""
 
-    gains: Mapping[str, LoopGains]
+    gains: Mapping[str, Any]
+    family: str = "mpc"
 
     def to_dict(self) -> dict[str, Any]:
-        return {plane: g.to_dict() for plane, g in self.gains.items()}
+        out = {plane: g.to_dict() for plane, g in self.gains.items()}
+        return out if self.family == "mpc" else {"family": self.family, **out}
 
     @staticmethod
     def from_dict(data: Mapping[str, Any], where: str = "controller") -> Controller:
         if not isinstance(data, Mapping):
             raise InputError(f"{where}: must be a mapping plane -> {{q, r, horizon}}")
+        if "family" in data and data["family"] != "mpc":
+            from auv_mj.closedloop.families import get_family
+
+            fam = get_family(str(data["family"]))
+            loops = {k: v for k, v in data.items() if k != "family"}
+            unknown = set(loops) - set(PLANES)
+            if unknown:
+                raise InputError(f"{where}: unknown plane(s) {sorted(unknown)}; expected {sorted(PLANES)}")
+            return Controller(MappingProxyType({
+                p: fam.make(p, v if isinstance(v, Mapping) else {}, f"{where}.{p}")
+                for p, v in loops.items()}), fam.name)
+        data = {k: v for k, v in data.items() if k != "family"}
         gains = {}
         for plane, g in data.items():
             if plane not in PLANES:

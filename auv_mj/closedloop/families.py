@@ -1,0 +1,176 @@
+"""Controller families: the loop-controller interface and the registry of families.
+
+A **loop controller** drives one loop (plane) of a closed-loop episode. It is built for that loop
+from its parameters, the loop's discrete linear model (the MPC's internal model, ZOH at the
+scenario's sample time ``Ts``) and the :class:`~auv_mj.closedloop.options.MPCOptions` (fin limit,
+...). Each control sample ``k`` it gets the measured states ``x_k`` (SI units, the plane's state
+order of :data:`auv_mj.scenarios.PLANES`, after any feedback noise) and the previewed state
+reference ``x_ref(t_{k+1}) .. x_ref(t_{k+horizon})`` (shape ``(horizon, nx)``), and returns its
+command sequence (rad); the loop applies the first entry. ``horizon`` is the preview it needs
+(>= 1). :class:`auv_mj.control.mpc.MPC` is such a controller.
+
+A **family** is a name, a parameter space per plane (named, bounded parameters with integrality and
+search coordinates, flattened into the decision vector ``<plane>.<name>`` of the optimisers), a
+baseline parameter set, and the builder. Families are registered by name (:func:`register_family`)
+or named by import path ``package.module:Class`` (:func:`get_family`), where the class is a
+:class:`ControllerFamily` subclass.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from auv_mj.errors import InputError
+from auv_mj.linear import LinearModel
+from auv_mj.scenarios import PLANES
+
+
+@runtime_checkable
+class LoopController(Protocol):
+    """One loop's controller (see the module docstring): preview, reset, one call per sample."""
+
+    horizon: int  # samples of reference preview needed
+    n_solves: int  # control calls so far
+    n_fallbacks: int  # calls that fell back to a safe command
+
+    def reset(self, u_prev: np.ndarray) -> None:
+        """Start an episode; ``u_prev`` is the command before the first sample (rad)."""
+
+    def solve(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """The command sequence (rad), first entry applied, for states ``x`` and preview ``ref``."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Parameter:
+    """One named, bounded parameter of a loop (``coord``: raw, unit or log search coordinate)."""
+
+    name: str
+    low: float
+    high: float
+    integer: bool = False
+    coord: str = "raw"
+
+
+@dataclasses.dataclass(frozen=True)
+class LoopParams:
+    """A loop's parameters of a non-MPC family: name -> value (floats, in the family's order)."""
+
+    values: tuple[tuple[str, float], ...]
+
+    def __getitem__(self, name: str) -> float:
+        return dict(self.values)[name]
+
+    def to_dict(self) -> dict[str, float]:
+        return {k: v for k, v in self.values}
+
+
+class ControllerFamily:
+    """A controller family: parameters per plane, a baseline and a builder (subclass and override).
+
+    ``parameters(plane)`` lists the loop's :class:`Parameter` s; ``baseline(plane)`` gives their
+    default values; ``make(plane, values, where)`` validates values (name -> number) into the loop's
+    parameter object (with ``to_dict()``); ``build(model, params, options, plane)`` returns a
+    :class:`LoopController`.
+    """
+
+    name: str = ""
+
+    def parameters(self, plane: str) -> list[Parameter]:
+        raise NotImplementedError
+
+    def baseline(self, plane: str) -> dict[str, float]:
+        raise NotImplementedError
+
+    def make(self, plane: str, values: Mapping[str, Any], where: str = "parameters") -> Any:
+        """Validated parameters: exactly the family's names, finite, within ``validate``'s rules."""
+        names = [p.name for p in self.parameters(plane)]
+        if set(values) != set(names):
+            raise InputError(f"{where}: the {self.name} {plane} loop takes the parameters "
+                             f"{names}, got {sorted(values)}")
+        out = []
+        for p in self.parameters(plane):
+            try:
+                v = float(values[p.name])
+            except (TypeError, ValueError):
+                raise InputError(f"{where}: {p.name} must be a number, got {values[p.name]!r}") from None
+            if not math.isfinite(v):
+                raise InputError(f"{where}: {p.name} must be finite, got {v}")
+            if p.integer and v != int(v):
+                raise InputError(f"{where}: {p.name} must be an integer, got {v:g}")
+            out.append((p.name, v))
+        params = LoopParams(tuple(out))
+        self.validate(plane, params, where)
+        return params
+
+    def validate(self, plane: str, params: LoopParams, where: str) -> None:
+        """Family-specific checks (default: every parameter >= 0)."""
+        for k, v in params.values:
+            if v < 0:
+                raise InputError(f"{where}: {k} must be >= 0, got {v:g}")
+
+    def from_vector(self, plane: str, x: Sequence[float]) -> Any:
+        """Decode this loop's slice of a decision vector (parameter order)."""
+        return self.make(plane, dict(zip([p.name for p in self.parameters(plane)], x, strict=True)),
+                         where=f"{self.name} {plane}")
+
+    def to_vector(self, plane: str, params: Any) -> list[float]:
+        d = params.to_dict()
+        return [float(d[p.name]) for p in self.parameters(plane)]
+
+    def build(self, model: LinearModel, params: Any, options: Any, plane: str) -> LoopController:
+        raise NotImplementedError
+
+
+_REGISTRY: dict[str, ControllerFamily] = {}
+
+
+def register_family(family: ControllerFamily) -> ControllerFamily:
+    """Register ``family`` under its ``name`` (a name already taken is an error)."""
+    if not family.name or family.name in _REGISTRY:
+        raise ValueError(f"controller family name {family.name!r} is empty or already registered")
+    _REGISTRY[family.name] = family
+    return family
+
+
+def family_names() -> list[str]:
+    """The registered family names."""
+    _load_builtin()
+    return sorted(_REGISTRY)
+
+
+def get_family(name: str) -> ControllerFamily:
+    """The family registered as ``name``, or the :class:`ControllerFamily` subclass at the import
+    path ``package.module:Class`` (instantiated and registered on first use)."""
+    _load_builtin()
+    if name in _REGISTRY:
+        return _REGISTRY[name]
+    if ":" not in name:
+        raise InputError(f"unknown controller family {name!r}; expected one of {sorted(_REGISTRY)} "
+                         f"or an import path package.module:Class")
+    module, _, attr = name.partition(":")
+    try:
+        cls = getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as exc:
+        raise InputError(f"controller family {name!r}: cannot import it ({exc})") from None
+    if not (isinstance(cls, type) and issubclass(cls, ControllerFamily)):
+        raise InputError(f"controller family {name!r} is not a ControllerFamily subclass")
+    family = cls()
+    family.name = name
+    _REGISTRY[name] = family
+    return family
+
+
+def _load_builtin() -> None:
+    if "mpc" not in _REGISTRY:
+        from auv_mj.closedloop import builtin_families  # noqa: F401  (registers mpc, lqr, pid)
+
+
+def loop_dim(plane: str) -> int:
+    """Number of states of ``plane``'s loop."""
+    return len(PLANES[plane].states)
