@@ -105,9 +105,15 @@ DEFAULT_WEIGHTS: Mapping[str, Weights] = MappingProxyType({"steering": WEIGHTS["
                                                            "diving": WEIGHTS["W3"]})
 
 
-def baseline_controller(scenario: Scenario) -> Controller:
-    """The non-optimised MPC of the protocol for every loop of ``scenario``."""
-    return Controller(MappingProxyType({p: BASELINE_GAINS[p] for p in scenario.planes}))
+def baseline_controller(scenario: Scenario, family: str = "mpc") -> Controller:
+    """The non-optimised MPC of the protocol (or ``family``'s baseline) for every loop."""
+    if family == "mpc":
+        return Controller(MappingProxyType({p: BASELINE_GAINS[p] for p in scenario.planes}))
+    from auv_mj.closedloop.families import get_family
+
+    fam = get_family(family)
+    return Controller(MappingProxyType({p: fam.make(p, fam.baseline(p), f"{family} baseline")
+                                        for p in scenario.planes}), fam.name)
 
 
 def resolve_weights(scenario: Scenario, weights: Mapping[str, Any] | Any | None) -> dict[str, Weights]:

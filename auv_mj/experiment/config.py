@@ -29,11 +29,13 @@ from auv_mj.experiment.sections import (
     DEFAULT_BOUNDS,
     AlgorithmSpec,
     Budget,
+    ControllerSpec,
     Outputs,
     PlaneSearch,
     SearchSpec,
     algorithms_section,
     budget_section,
+    controller_section,
     outputs_section,
     robust_section,
     search_section,
@@ -61,7 +63,8 @@ __all__ = [
     "weights_section",
 ]
 
-TOP_KEYS = {"name", "description", "scenario", "plant", "mpc", "weights", "search", "algorithms",
+TOP_KEYS = {"name", "description", "scenario", "plant", "mpc", "controller", "weights", "search",
+            "algorithms",
             "budget", "runs", "seed", "outputs", "robust", "variants"}
 
 
@@ -76,6 +79,7 @@ class ExperimentConfig:
     mpc: MPCOptions
     weights: Mapping[str, Weights]
     search: SearchSpec
+    controller: ControllerSpec
     algorithms: tuple[AlgorithmSpec, ...]
     budget: Budget
     runs: int
@@ -138,6 +142,7 @@ def build_config(data: Mapping[str, Any], file: str, variant: str | None = None,
         mpc=mpc_section(m.get("mpc") or {}, at.key(m, "mpc")),
         weights=MappingProxyType(weights_section(m.get("weights"), at.key(m, "weights"), scenario)),
         search=search_section(m["search"], at.key(m, "search"), scenario),
+        controller=controller_section(m.get("controller"), at.key(m, "controller"), scenario),
         algorithms=algorithms_section(m["algorithms"], at.key(m, "algorithms")),
         budget=budget_section(m["budget"], at.key(m, "budget")),
         runs=integer(m["runs"], at.key(m, "runs"), minimum=1, limit="runs"),
@@ -200,6 +205,11 @@ def resolved_dict(cfg: ExperimentConfig) -> dict[str, Any]:
                    "bounds": {p: {"q": [list(b) for b in s.q], "r": [list(b) for b in s.r],
                                   "horizon": list(s.horizon)}
                               for p, s in cfg.search.planes.items()}},
+        "controller": None if cfg.controller.family == "mpc" else {
+            "family": cfg.controller.family,
+            "bounds": {p: {q.name: [q.low, q.high] for q in ps}
+                       for p, ps in cfg.controller.parameters.items()},
+            "coords": next(iter(cfg.controller.parameters.values()))[0].coord},
         "algorithms": [{"label": a.label, "name": a.method, "options": dict(a.options)}
                        for a in cfg.algorithms],
         "budget": dataclasses.asdict(cfg.budget), "runs": cfg.runs, "seed": cfg.seed,

@@ -18,15 +18,27 @@ import numpy as np
 
 from auv_mj.closedloop import Controller, EpisodeResult, LoopGains, run_episodes
 from auv_mj.closedloop.options import MPCOptions, PlantOptions
+from auv_mj.closedloop.families import get_family
 from auv_mj.experiment.config import ExperimentConfig, SearchSpec
+from auv_mj.experiment.sections import ControllerSpec
 from auv_mj.metrics import Weights
 from auv_mj.optim import SearchSpace
 from auv_mj.scenarios import PLANES, Scenario
 
 
-def search_space(scenario: Scenario, search: SearchSpec) -> SearchSpace:
-    """The named, bounded search space of a scenario (integer horizons, configured coordinates)."""
+def search_space(scenario: Scenario, search: SearchSpec,
+                 controller: ControllerSpec | None = None) -> SearchSpace:
+    """The named, bounded search space of a scenario (integer horizons, configured coordinates);
+    for a family other than ``mpc``, its parameters ``<plane>.<name>`` with the config's bounds."""
     bounds, integer, coords, names = [], [], [], []
+    if controller is not None and controller.family != "mpc":
+        for plane in scenario.planes:
+            for p in controller.parameters[plane]:
+                bounds.append((p.low, p.high))
+                integer.append(p.integer)
+                coords.append(p.coord)
+                names.append(f"{plane}.{p.name}")
+        return SearchSpace(bounds, integer, coords, names)
     for plane in scenario.planes:
         ps = search.planes[plane]
         for state, b in zip(PLANES[plane].states, ps.q, strict=True):
@@ -45,8 +57,20 @@ def search_space(scenario: Scenario, search: SearchSpec) -> SearchSpace:
     return SearchSpace(bounds, integer, coords, names)
 
 
-def controller_from_vector(scenario: Scenario, x: Sequence[float]) -> Controller:
-    """Decode a decision vector (user coordinates) into a :class:`Controller`."""
+def controller_from_vector(scenario: Scenario, x: Sequence[float], family: str = "mpc") -> Controller:
+    """Decode a decision vector (user coordinates) into a :class:`Controller` of ``family``."""
+    if family != "mpc":
+        fam = get_family(family)
+        loops, i = {}, 0
+        for plane in scenario.planes:
+            n = len(fam.parameters(plane))
+            if i + n > len(x):
+                break
+            loops[plane] = fam.from_vector(plane, [float(v) for v in x[i:i + n]])
+            i += n
+        if i != len(x) or len(loops) != len(scenario.planes):
+            raise ValueError(f"decision vector of length {len(x)} does not fit the {family} family")
+        return Controller(loops, fam.name)
     gains, i = {}, 0
     for plane in scenario.planes:
         nx = len(PLANES[plane].states)
@@ -66,6 +90,11 @@ def controller_from_vector(scenario: Scenario, x: Sequence[float]) -> Controller
 def vector_from_controller(scenario: Scenario, controller: Controller) -> np.ndarray:
     """Encode a controller as a decision vector."""
     out: list[float] = []
+    if controller.family != "mpc":
+        fam = get_family(controller.family)
+        for plane in scenario.planes:
+            out += fam.to_vector(plane, controller.gains[plane])
+        return np.array(out)
     for plane in scenario.planes:
         g = controller.gains[plane]
         out += [*g.q, *g.r, float(g.horizon)]
@@ -89,11 +118,13 @@ class TuningProblem:
     plant_set: Sequence[Any] | None = None  # perturbed plant samples (robust tuning)
     reduce: Callable[[np.ndarray], float] | None = None
     n_episodes: int = 0  # closed-loop episodes run so far (a robust evaluation runs several)
+    family: str = "mpc"  # the controller family the decision vectors encode
 
     @classmethod
     def from_config(cls, cfg: ExperimentConfig) -> TuningProblem:
         problem = cls(cfg.scenario, cfg.plant, cfg.mpc, cfg.weights,
-                      search_space(cfg.scenario, cfg.search))
+                      search_space(cfg.scenario, cfg.search, cfg.controller),
+                      family=cfg.controller.family)
         if cfg.robust is not None:
             from auv_mj.perturbations import robust_plant_set
 
@@ -101,7 +132,7 @@ class TuningProblem:
         return problem
 
     def controller(self, x: Sequence[float]) -> Controller:
-        return controller_from_vector(self.scenario, x)
+        return controller_from_vector(self.scenario, x, self.family)
 
     def episodes(self, controllers: Sequence[Controller]) -> list[EpisodeResult]:
         """Nominal episodes of ``controllers`` (one batch)."""

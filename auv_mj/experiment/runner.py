@@ -95,7 +95,7 @@ def run_experiment(cfg: ExperimentConfig, out: str | Path, *, workers: int | Non
 
 def _write_baseline(cfg: ExperimentConfig, store: ResultStore) -> None:
     """The protocol's non-optimised MPC on the experiment's scenario and plant."""
-    controller = baseline_controller(cfg.scenario)
+    controller = baseline_controller(cfg.scenario, cfg.controller.family)
     ep = run_episode(cfg.scenario, controller, plant=cfg.plant, mpc=cfg.mpc, weights=cfg.weights)
     store.write_json("baseline.json", {"controller": controller.to_dict(), "fitness": ep.fitness,
                                        "metrics": ep.metrics, "diverged": ep.diverged,

@@ -13,19 +13,15 @@ from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
 
+from auv_mj.closedloop.builtin_families import MPC_BOUNDS
 from auv_mj.errors import InputError
 from auv_mj.limits import size_error
 from auv_mj.optim import METHODS
 from auv_mj.scenarios import PLANES, Scenario
 from auv_mj.study.schema import At, boolean, integer, interval, mapping, safe_name, string
 
-#: The protocol's search spaces (Tables 1 and 2): bounds of diag(Q), R and Np per plane.
-DEFAULT_BOUNDS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
-    "steering": {"q": [[0.1, 30.0], [0.1, 30.0], [0.1, 200.0]], "r": [[0.1, 1.0]],
-                 "horizon": [5, 30]},
-    "diving": {"q": [[0.01, 30.0], [0.01, 30.0], [0.01, 30.0], [0.01, 200.0]], "r": [[0.01, 1.0]],
-               "horizon": [2, 30]},
-})
+#: The protocol's search spaces (Tables 1 and 2), owned by the ``mpc`` family.
+DEFAULT_BOUNDS: Mapping[str, Mapping[str, Any]] = MappingProxyType(MPC_BOUNDS)
 COORDS = ("raw", "unit", "log")
 
 
@@ -106,6 +102,52 @@ def search_section(value: Any, at: At, scenario: Scenario) -> SearchSpec:
                 raise pa.key(given, kind).error("log coordinates need positive lower bounds")
         planes[plane] = PlaneSearch(q, r, (int(h[0]), int(h[1])))
     return SearchSpec(MappingProxyType(planes), MappingProxyType(coords))
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerSpec:
+    """The config's ``controller`` section: the family and its search parameters per plane (the
+    family's defaults with the config's bounds; the ``mpc`` family takes its bounds from
+    ``search``)."""
+
+    family: str = "mpc"
+    parameters: Mapping[str, tuple[Any, ...]] = dataclasses.field(default_factory=dict)
+
+
+def controller_section(value: Any, at: At, scenario: Scenario) -> ControllerSpec:
+    """``controller: {family: NAME, bounds: {plane: {param: [lo, hi]}}, coords: raw|unit|log}``."""
+    if value is None:
+        return ControllerSpec()
+    from auv_mj.closedloop.families import get_family
+
+    m = mapping(value, at, {"family", "bounds", "coords"}, required=("family",))
+    try:
+        fam = get_family(string(m["family"], at.key(m, "family")))
+    except InputError as exc:
+        raise at.key(m, "family").error(str(exc)) from None
+    if fam.name == "mpc":
+        if "bounds" in m or "coords" in m:
+            raise at.error("the mpc family takes its bounds and coords from the search section")
+        return ControllerSpec()
+    coord = string(m.get("coords", "raw"), at.key(m, "coords"), COORDS)
+    bounds = m.get("bounds") or {}
+    ba = at.key(m, "bounds")
+    mapping(bounds, ba, set(scenario.planes))
+    planes = {}
+    for plane in scenario.planes:
+        defaults = {p.name: p for p in fam.parameters(plane)}
+        given = bounds.get(plane) or {}
+        pa = ba.key(bounds, plane)
+        mapping(given, pa, set(defaults))
+        out = []
+        for name, p in defaults.items():
+            lo, hi = (interval(given[name], pa.key(given, name), integers=p.integer)
+                      if name in given else (p.low, p.high))
+            if coord == "log" and lo <= 0:
+                raise pa.key(given, name).error("log coordinates need positive lower bounds")
+            out.append(dataclasses.replace(p, low=lo, high=hi, coord=coord))
+        planes[plane] = tuple(out)
+    return ControllerSpec(fam.name, MappingProxyType(planes))
 
 
 def algorithms_section(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:

@@ -70,7 +70,7 @@ def execute(task: RunTask, progress: ProgressFn | None = None) -> dict[str, Any]
                       pop_size=cfg.budget.pop_size, rng=task.seed, workers=problem.map,
                       max_iter=cfg.budget.iterations, max_evals=cfg.budget.evaluations,
                       callback=callback)
-    best = controller_from_vector(cfg.scenario, result.x)
+    best = controller_from_vector(cfg.scenario, result.x, cfg.controller.family)
     (episode,) = problem.episodes([best])  # the best controller's nominal episode, for its metrics
     record = run_record(task, cfg, result, best, episode, problem.n_episodes,
                         time.perf_counter() - t0)

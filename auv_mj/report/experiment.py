@@ -155,7 +155,7 @@ def write_table(root: Path, name: str, header: list[str], rows: list[list[Any]],
 def best_episodes(cfg: ExperimentConfig, summary: Mapping[str, Any]) -> dict[str, EpisodeResult]:
     """Re-run the non-optimised MPC and each algorithm's best controller (one batch)."""
     names = ["non-optimised"] + list(summary["algorithms"])
-    ctrls = [baseline_controller(cfg.scenario)] + [
+    ctrls = [baseline_controller(cfg.scenario, cfg.controller.family)] + [
         Controller.from_dict(summary["best_runs"][a]["best_controller"]) for a in summary["algorithms"]]
     eps = run_episodes(cfg.scenario, ctrls, plant=cfg.plant, mpc=cfg.mpc, weights=cfg.weights)
     return dict(zip(names, eps, strict=True))

@@ -1,0 +1,197 @@
+"""Controller families: registry, LQR against the iterated Riccati recursion, the MPC's long-horizon
+first move against the LQR, PID anti-windup and cascade limit, bad parameters, tuning any family."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from auv_mj.closedloop import Controller, MPCOptions, PlantOptions, run_episode, run_episodes
+from auv_mj.closedloop.builtin_families import PITCH_COMMAND_LIMIT, lqr_gain
+from auv_mj.closedloop.episode import mpc_model
+from auv_mj.closedloop.families import ControllerFamily, family_names, get_family
+from auv_mj.closedloop.options import baseline_controller, make_gains
+from auv_mj.control.mpc import MPC
+from auv_mj.errors import InputError
+from auv_mj.scenarios import preset
+
+from tests.experiment.conftest import TINY
+
+
+def _riccati_iterated(a, b, q, r, n=20000):
+    """Independent: the Riccati difference equation iterated from P = Q to convergence."""
+    qm, rm, p = np.diag(q), np.diag(r), np.diag(q)
+    for _ in range(n):
+        k = np.linalg.inv(rm + b.T @ p @ b) @ b.T @ p @ a
+        p_new = qm + a.T @ p @ (a - b @ k)
+        if np.allclose(p_new, p, rtol=1e-13, atol=0):
+            break
+        p = p_new
+    return np.linalg.inv(rm + b.T @ p @ b) @ b.T @ p @ a
+
+
+@pytest.mark.parametrize("plane,q,r", [("steering", [0.1, 0.1, 100.0], [0.5]),
+                                       ("diving", [1.0, 1.0, 1.0, 10.0], [0.1])])
+def test_lqr_gain_is_the_iterated_riccati_limit(plane, q, r):
+    m = mpc_model(plane, 1.8288, "analytic", 0.1)
+    k = lqr_gain(m.Ad, m.Bd, np.array(q), np.array(r))
+    np.testing.assert_allclose(k, _riccati_iterated(m.Ad, m.Bd, np.array(q), np.array(r)),
+                               rtol=1e-6)
+
+
+def test_long_horizon_mpc_first_move_is_the_lqr_move():
+    m = mpc_model("steering", 1.8288, "analytic", 0.1)
+    q, r = [0.1, 0.1, 100.0], [0.5]
+    k = lqr_gain(m.Ad, m.Bd, np.array(q), np.array(r))
+    lim = 10.0  # rad: inactive bounds
+    mpc = MPC(m.Ad, m.Bd, q, r, 400, u_min=-lim, u_max=lim)
+    mpc.reset(u_prev=np.zeros(1))
+    x = np.array([0.01, -0.002, -0.05])
+    u = mpc.solve(x, np.zeros((400, 3)))[0]
+    # the MPC has no terminal cost: its first move tends to the LQR move as Np grows
+    assert u == pytest.approx(float(-(k @ x)[0]), rel=1e-4)
+
+
+def test_registry_and_builtin_names():
+    assert {"mpc", "lqr", "pid"} <= set(family_names())
+    with pytest.raises(InputError, match="unknown controller family"):
+        get_family("nope")
+    with pytest.raises(InputError, match="cannot import"):
+        get_family("no_such_pkg.mod:Cls")
+
+
+@pytest.mark.parametrize("family,plane,values,match", [
+    ("lqr", "steering", {"q_v": 1, "q_r": 1, "r": 1}, "takes the parameters"),
+    ("lqr", "steering", {"q_v": 1, "q_r": 1, "q_psi": -1, "r": 1}, "positive"),
+    ("pid", "steering", {"kp": -1, "ki": 0, "kd": 0}, ">= 0"),
+    ("pid", "diving", {"kp": 1, "ki": 0, "kd": 0}, "takes the parameters"),
+    ("mpc", "steering", {"q_v": 1, "q_r": 1, "q_psi": 1, "r": 1, "Np": 0}, "Np must be"),
+])
+def test_bad_parameters_are_clear_errors(family, plane, values, match):
+    with pytest.raises(InputError, match=match):
+        get_family(family).make(plane, values)
+
+
+def test_mpc_family_baseline_is_the_protocol_baseline_bit_identical():
+    sc = preset("heading_design")
+    fam = get_family("mpc")
+    via_family = Controller({"steering": fam.make("steering", fam.baseline("steering"))})
+    a = run_episode(sc, baseline_controller(sc))
+    b = run_episode(sc, via_family)
+    assert a.fitness == b.fitness
+    assert a.controller.to_dict() == b.controller.to_dict()
+    assert "family" not in a.summary()["controller"]
+
+
+@pytest.mark.parametrize("family", ["lqr", "pid"])
+@pytest.mark.parametrize("scenario", ["heading", "depth_feasible", "combined"])
+def test_every_family_runs_on_the_linear_plant(family, scenario):
+    sc = preset(scenario)
+    ep = run_episode(sc, baseline_controller(sc, family))
+    assert not ep.diverged and math.isfinite(ep.fitness)
+    assert ep.summary()["controller"]["family"] == family
+    assert Controller.from_dict(ep.controller.to_dict()) == ep.controller
+    for lp in ep.loops.values():
+        assert np.all(np.abs(lp.command) <= MPCOptions().fin_limit_rad + 1e-12)
+
+
+def test_lqr_episode_matches_an_independent_closed_loop():
+    """The LQR family's episode on the linear plant against u = clip(-K(x - x_ref(t+1)))."""
+    sc = preset("heading_design")
+    ctrl = baseline_controller(sc, "lqr")
+    ep = run_episode(sc, ctrl)
+    m = mpc_model("steering", sc.speed, "analytic", sc.ts)
+    k = lqr_gain(m.Ad, m.Bd, np.array([0.1, 0.1, 100.0]), np.array([0.5]))
+    lim = MPCOptions().fin_limit_rad
+    refs = sc.loop("steering").reference_states(np.arange(sc.n_steps + 1) * sc.ts)
+    x = np.zeros(3)
+    cmds = []
+    for i in range(sc.n_steps):
+        u = float(np.clip(-(k @ (x - refs[i + 1]))[0], -lim, lim))
+        cmds.append(u)
+        x = m.Ad @ x + m.Bd[:, 0] * u
+    np.testing.assert_allclose(ep.loops["steering"].command, cmds, rtol=1e-9, atol=1e-12)
+
+
+def test_pid_anti_windup_holds_the_integrator_when_saturated():
+    fam = get_family("pid")
+    m = mpc_model("steering", 1.8288, "analytic", 0.1)
+    c = fam.build(m, fam.make("steering", {"kp": 5.0, "ki": 1.0, "kd": 0.0}), MPCOptions(), "steering")
+    c.reset(np.zeros(1))
+    ref = np.array([[0.0, 0.0, math.radians(90.0)]])
+    for _ in range(50):  # a 90 deg error saturates the fin: the integrator must not grow
+        u = c.solve(np.zeros(3), ref)
+        assert abs(u[0]) == pytest.approx(MPCOptions().fin_limit_rad)
+        assert c.integral == 0.0
+    c.solve(np.zeros(3), np.array([[0.0, 0.0, math.radians(0.5)]]))  # small error: integrates
+    assert c.integral > 0.0
+
+
+def test_pid_cascade_pitch_command_stays_in_its_limit():
+    fam = get_family("pid")
+    m = mpc_model("diving", 1.8288, "analytic", 0.1)
+    c = fam.build(m, fam.make("diving", {"kz": 2.0, "kp": 1.0, "ki": 0.0, "kd": 0.0}), MPCOptions(),
+                  "diving")
+    c.reset(np.zeros(1))
+    for dz in (-50.0, -1.0, 0.0, 3.0, 80.0):
+        c.solve(np.zeros(4), np.array([[0.0, 0.0, 0.0, dz]]))
+        assert abs(c.pitch_command) <= PITCH_COMMAND_LIMIT + 1e-15
+    assert c.pitch_command == pytest.approx(-PITCH_COMMAND_LIMIT)  # deeper: nose down (NED)
+
+
+class ScheduledPD(ControllerFamily):
+    """A user family by import path (a PD on heading), for the test."""
+
+    def parameters(self, plane):
+        from auv_mj.closedloop.families import Parameter
+        return [Parameter("kp", 0.0, 5.0), Parameter("kd", 0.0, 10.0)]
+
+    def baseline(self, plane):
+        return {"kp": 1.0, "kd": 3.0}
+
+    def build(self, model, params, options, plane):
+        return get_family("pid").build(
+            model, get_family("pid").make(plane, {**params.to_dict(), "ki": 0.0}), options, plane)
+
+
+def test_user_family_by_import_path_and_mixed_population():
+    sc = preset("heading_design")
+    user = baseline_controller(sc, "tests.test_families:ScheduledPD")
+    mixed = run_episodes(sc, [baseline_controller(sc), user, baseline_controller(sc, "lqr")])
+    alone = run_episode(sc, baseline_controller(sc))
+    assert all(not ep.diverged for ep in mixed)
+    assert mixed[0].fitness == pytest.approx(alone.fitness, rel=1e-9)  # per-controller route
+
+
+@pytest.mark.parametrize("family", ["lqr", "pid"])
+def test_tuning_any_family_through_the_runner(family, tmp_path):
+    from auv_mj.experiment.config import load_config
+    from auv_mj.experiment.runner import run_experiment
+
+    path = tmp_path / "c.yaml"
+    path.write_text(TINY.replace("search:\n  coords: log\n", "search:\n  coords: log\n"
+                                 f"controller: {{family: {family}}}\n"))
+    (cfg,) = load_config(path)
+    assert cfg.controller.family == family
+    root = run_experiment(cfg, tmp_path / "out", backend="serial", progress=False)
+    runs = sorted((root / "runs").rglob("*.json"))
+    assert runs
+    rec = json.loads(runs[0].read_text())
+    assert rec["best_controller"]["family"] == family
+    names = [p.name for p in get_family(family).parameters("steering")]
+    assert set(rec["best_controller"]["steering"]) == set(names)
+
+
+def test_controller_section_errors(tmp_path):
+    from auv_mj.experiment.config import load_config
+
+    path = tmp_path / "c.yaml"
+    path.write_text(TINY + "controller: {family: pid, bounds: {steering: {kq: [0, 1]}}}\n")
+    with pytest.raises(InputError, match="kq"):
+        load_config(path)
+    path.write_text(TINY + "controller: {family: nope}\n")
+    with pytest.raises(InputError, match="unknown controller family"):
+        load_config(path)
