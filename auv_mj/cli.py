@@ -150,6 +150,9 @@ def _add_evaluate(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--out", default=None, help="trajectory CSV, one row per control step")
     p.add_argument("--rrd", default=None, help="Rerun recording of the run")
+    from auv_mj.cli_controller import add_controller_arguments
+
+    add_controller_arguments(p)
 
 
 def _csv_numbers(text: str, what: str) -> list[float]:
@@ -163,6 +166,10 @@ def _controller_from_args(args: argparse.Namespace, scenario):
     from auv_mj.closedloop.options import BASELINE_GAINS, Controller, make_gains
     from auv_mj.scenarios import PLANES
 
+    from auv_mj.cli_controller import family_controller_from_args
+
+    if args.controller != "mpc" or any(getattr(args, k) for k in ("kp", "ki", "kd", "kz", "wd")):
+        return family_controller_from_args(args, scenario)
     planes = scenario.planes
     nx = [len(PLANES[p].states) for p in planes]
     q = _csv_numbers(args.q, "--q") if args.q else None
@@ -229,7 +236,9 @@ def _run_evaluate(args: argparse.Namespace) -> int:
                   f"from {NPS_AUV_II.rpm_limit:g} to {rpm_limit:g} rpm", file=sys.stderr)
     if rpm_limit is not None and not rpm_limit > 0:
         raise InputError(f"--rpm-limit must be positive, got {rpm_limit}")
-    plant = PlantOptions(kind=args.plant, rpm_limit=rpm_limit)
+    from auv_mj.cli_controller import current_from_args
+
+    plant = PlantOptions(kind=args.plant, rpm_limit=rpm_limit, current_ned=current_from_args(args))
     ep = run_episode(scenario, controller, plant=plant, weights=weights)
     if args.out:
         write_trajectory_csv(args.out, ep)

@@ -195,3 +195,72 @@ def test_controller_section_errors(tmp_path):
     path.write_text(TINY + "controller: {family: nope}\n")
     with pytest.raises(InputError, match="unknown controller family"):
         load_config(path)
+
+
+@pytest.mark.parametrize("plane,out,target", [("steering", 2, math.radians(10.0)), ("diving", 3, 5.0)])
+def test_offset_free_mpc_zero_steady_state_error_under_an_input_disturbance(plane, out, target):
+    """Independent loop: the linear model plus a constant fin-equivalent disturbance of 3 deg."""
+    fam = get_family("offset_free_mpc")
+    m = mpc_model(plane, 1.8288, "analytic", 0.1)
+    c = fam.build(m, fam.make(plane, fam.baseline(plane)), MPCOptions(), plane)
+    c.reset(np.zeros(1))
+    x, d = np.zeros(m.Ad.shape[0]), math.radians(3.0)
+    ref = np.zeros((c.horizon, len(x)))
+    ref[:, out] = target
+    plain = get_family("mpc").build(m, get_family("mpc").make(plane, get_family("mpc").baseline(plane)),
+                                    MPCOptions(), plane)
+    plain.reset(np.zeros(1))
+    xp = x.copy()
+    for _ in range(3000):
+        x = m.Ad @ x + m.Bd[:, 0] * (c.solve(x, ref)[0] + d)
+        xp = m.Ad @ xp + m.Bd[:, 0] * (plain.solve(xp, ref)[0] + d)
+    assert abs(x[out] - target) < 1e-6
+    assert abs(xp[out] - target) > 1e-3  # the plain MPC keeps an offset
+
+
+def test_offset_free_mpc_round_trips_and_bad_parameters():
+    sc = preset("combined")
+    c = baseline_controller(sc, "offset_free_mpc")
+    assert Controller.from_dict(c.to_dict()) == c
+    with pytest.raises(InputError, match="w_d must be positive"):
+        get_family("offset_free_mpc").make("steering", {**get_family("offset_free_mpc").baseline(
+            "steering"), "w_d": 0.0})
+
+
+@pytest.mark.slow
+def test_offset_free_mpc_rejects_a_cross_current_on_the_mujoco_plant():
+    import dataclasses
+
+    from auv_mj.vehicle.constants import NPS_AUV_II
+
+    sc = dataclasses.replace(preset("heading"), duration=60.0)
+    plant = PlantOptions(kind="mujoco", rpm_limit=NPS_AUV_II.raised_rpm_limit(sc.speed),
+                         current_ned=(0.0, 0.3, 0.0))
+    eps = run_episodes(sc, [baseline_controller(sc), baseline_controller(sc, "offset_free_mpc")],
+                       plant=plant)
+    err = []
+    for ep in eps:
+        lp, sel = ep.loops["steering"], ep.t >= 40.0
+        err.append(float(np.mean(np.abs(lp.output[sel] - lp.reference[sel]))))
+    assert err[0] > 0.1  # deg: the plain MPC has no integral action
+    assert err[1] < 0.02
+
+
+def test_cli_evaluate_any_family_and_errors(cli):
+    out = cli("evaluate", "--scenario", "heading_design", "--controller", "lqr", "--q", "1,1,50",
+              "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["controller"]["family"] == "lqr"
+    out = cli("evaluate", "--scenario", "combined", "--controller", "pid", "--kp", "1,2", "--kz",
+              "0.5", "--json")
+    ctrl = json.loads(out.stdout)["controller"]
+    assert ctrl["steering"]["kp"] == 1.0 and ctrl["diving"]["kp"] == 2.0
+    assert ctrl["diving"]["kz"] == 0.5
+    for argv, msg in ((["--controller", "lqr", "--np", "5"], "no parameter Np"),
+                      (["--kp", "1"], "the mpc family has no parameter kp"),
+                      (["--controller", "pid", "--kd", "-1"], "kd must be >= 0"),
+                      (["--current", "0,0.3,0"], "needs the MuJoCo plant"),
+                      (["--controller", "offset_free_mpc", "--np", "0"], "Np must be")):
+        res = cli("evaluate", "--scenario", "heading_design", *argv)
+        assert res.returncode == 2, (argv, res.stderr)
+        assert msg in res.stderr and res.stderr.count("\n") == 1

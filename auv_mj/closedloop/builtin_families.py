@@ -51,11 +51,11 @@ class MPCFamily(ControllerFamily):
         return self.vector_dict(plane, BASELINE_GAINS[plane])
 
     def vector_dict(self, plane: str, g: LoopGains) -> dict[str, float]:
-        names = [p.name for p in self.parameters(plane)]
+        names = [p.name for p in MPCFamily.parameters(self, plane)]
         return dict(zip(names, [*g.q, *g.r, float(g.horizon)], strict=True))
 
     def make(self, plane: str, values: Mapping[str, Any], where: str = "parameters") -> LoopGains:
-        names = [p.name for p in self.parameters(plane)]
+        names = [p.name for p in MPCFamily.parameters(self, plane)]
         if set(values) != set(names):
             raise InputError(f"{where}: the mpc {plane} loop takes the parameters {names}, "
                              f"got {sorted(values)}")
@@ -63,6 +63,11 @@ class MPCFamily(ControllerFamily):
 
     def to_vector(self, plane: str, params: Any) -> list[float]:
         return [*params.q, *params.r, float(params.horizon)]
+
+    def from_dict(self, plane: str, data: Mapping[str, Any], where: str = "parameters") -> Any:
+        if not isinstance(data, Mapping) or set(data) != {"q", "r", "horizon"}:
+            raise InputError(f"{where}: needs exactly the keys q, r, horizon")
+        return make_gains(plane, data["q"], data["r"], data["horizon"], where)
 
     def build(self, model: LinearModel, params: Any, options: Any, plane: str):
         from auv_mj.closedloop.episode import build_mpc

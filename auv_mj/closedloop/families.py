@@ -108,6 +108,12 @@ class ControllerFamily:
         self.validate(plane, params, where)
         return params
 
+    def from_dict(self, plane: str, data: Mapping[str, Any], where: str = "parameters") -> Any:
+        """The parameters from their ``to_dict()`` form (default: name -> value, as ``make``)."""
+        if not isinstance(data, Mapping):
+            raise InputError(f"{where}: must be a mapping of parameter name -> value")
+        return self.make(plane, data, where)
+
     def validate(self, plane: str, params: LoopParams, where: str) -> None:
         """Family-specific checks (default: every parameter >= 0)."""
         for k, v in params.values:
@@ -167,8 +173,8 @@ def get_family(name: str) -> ControllerFamily:
 
 
 def _load_builtin() -> None:
-    if "mpc" not in _REGISTRY:
-        from auv_mj.closedloop import builtin_families  # noqa: F401  (registers mpc, lqr, pid)
+    """Import the built-in families' modules (importing registers them; cached after the first)."""
+    from auv_mj.closedloop import builtin_families, offset_free  # noqa: F401
 
 
 def loop_dim(plane: str) -> int:

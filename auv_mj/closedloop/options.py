@@ -60,7 +60,7 @@ class Controller:
             if unknown:
                 raise InputError(f"{where}: unknown plane(s) {sorted(unknown)}; expected {sorted(PLANES)}")
             return Controller(MappingProxyType({
-                p: fam.make(p, v if isinstance(v, Mapping) else {}, f"{where}.{p}")
+                p: fam.from_dict(p, v, f"{where}.{p}")
                 for p, v in loops.items()}), fam.name)
         data = {k: v for k, v in data.items() if k != "family"}
         gains = {}
