@@ -24,6 +24,7 @@ RANKS = {
     "record": 9, "report": 9,
     "robustness": 10, "bench": 10,
     "cli": 11,
+    "cli_controller": 11,  # evaluate's controller flags
 }
 
 
