@@ -110,11 +110,18 @@ def _metric_columns(metrics: Mapping[str, Any] | None) -> list[tuple[str, Any]]:
 
 
 def _gain_columns(controller: Mapping[str, Any] | None) -> list[tuple[str, Any]]:
-    cols = []
-    for plane, g in (controller or {}).items():
-        pre = f"{plane} " if len(controller) > 1 else ""
-        cols += [(f"{pre}Q", ", ".join(f"{v:.4g}" for v in g["q"])),
-                 (f"{pre}R", ", ".join(f"{v:.4g}" for v in g["r"])), (f"{pre}Np", g["horizon"])]
+    """Parameter columns: Q, R, Np for the MPC families, one column per parameter otherwise."""
+    cols: list[tuple[str, Any]] = []
+    loops = {p: g for p, g in (controller or {}).items() if p != "family"}
+    for plane, g in loops.items():
+        pre = f"{plane} " if len(loops) > 1 else ""
+        if {"q", "r", "horizon"} <= set(g):
+            cols += [(f"{pre}Q", ", ".join(f"{v:.4g}" for v in g["q"])),
+                     (f"{pre}R", ", ".join(f"{v:.4g}" for v in g["r"])), (f"{pre}Np", g["horizon"])]
+            extra = {k: v for k, v in g.items() if k not in ("q", "r", "horizon")}
+        else:
+            extra = g
+        cols += [(f"{pre}{k}", v) for k, v in extra.items()]
     return cols
 
 
