@@ -130,7 +130,8 @@ def _check_planes(controller: Controller, scenario: Scenario, at: At, what: str)
 
 
 def _restrict(controller: Controller, scenario: Scenario) -> Controller:
-    return Controller(MappingProxyType({p: controller.gains[p] for p in scenario.planes}))
+    return Controller(MappingProxyType({p: controller.gains[p] for p in scenario.planes}),
+                      controller.family)
 
 
 def _paper_controller(value: Any, at: At) -> tuple[Controller, dict[str, Any]]:
