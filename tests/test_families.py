@@ -13,7 +13,7 @@ from auv_mj.closedloop import Controller, MPCOptions, PlantOptions, run_episode,
 from auv_mj.closedloop.builtin_families import PITCH_COMMAND_LIMIT, lqr_gain
 from auv_mj.closedloop.episode import mpc_model
 from auv_mj.closedloop.families import ControllerFamily, family_names, get_family
-from auv_mj.closedloop.options import baseline_controller, make_gains
+from auv_mj.closedloop.options import baseline_controller
 from auv_mj.control.mpc import MPC
 from auv_mj.errors import InputError
 from auv_mj.scenarios import preset
