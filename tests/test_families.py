@@ -264,3 +264,24 @@ def test_cli_evaluate_any_family_and_errors(cli):
         res = cli("evaluate", "--scenario", "heading_design", *argv)
         assert res.returncode == 2, (argv, res.stderr)
         assert msg in res.stderr and res.stderr.count("\n") == 1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("family", ["lqr", "pid", "offset_free_mpc"])
+def test_family_tuning_is_identical_across_backends(family, tmp_path):
+    from auv_mj.experiment.config import load_config
+    from auv_mj.experiment.runner import run_experiment
+
+    path = tmp_path / "c.yaml"
+    path.write_text(TINY.replace("runs: 3", "runs: 2").replace(
+        "search:\n  coords: log\n", f"search:\n  coords: log\ncontroller: {{family: {family}}}\n"))
+    (cfg,) = load_config(path)
+
+    def records(root):
+        return {p.relative_to(root).as_posix(): {k: v for k, v in json.loads(p.read_text()).items()
+                                                 if k not in ("wall_time_s", "optimizer_time_s")}
+                for p in sorted((root / "runs").rglob("*.json"))}
+
+    serial = records(run_experiment(cfg, tmp_path / "s", backend="serial", progress=False))
+    local = records(run_experiment(cfg, tmp_path / "l", backend="local", workers=2, progress=False))
+    assert serial and serial == local
