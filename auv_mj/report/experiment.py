@@ -113,11 +113,18 @@ def _metric_columns(metrics: Mapping[str, Any] | None) -> list[tuple[str, Any]]:
 
 
 def _gain_columns(controller: Mapping[str, Any] | None) -> list[tuple[str, Any]]:
-    cols = []
-    for plane, g in (controller or {}).items():
-        pre = f"{plane} " if len(controller) > 1 else ""
-        cols += [(f"{pre}Q", ", ".join(f"{v:.4g}" for v in g["q"])),
-                 (f"{pre}R", ", ".join(f"{v:.4g}" for v in g["r"])), (f"{pre}Np", g["horizon"])]
+    """Parameter columns: Q, R, Np for the MPC families, one column per parameter otherwise."""
+    cols: list[tuple[str, Any]] = []
+    loops = {p: g for p, g in (controller or {}).items() if p != "family"}
+    for plane, g in loops.items():
+        pre = f"{plane} " if len(loops) > 1 else ""
+        if {"q", "r", "horizon"} <= set(g):
+            cols += [(f"{pre}Q", ", ".join(f"{v:.4g}" for v in g["q"])),
+                     (f"{pre}R", ", ".join(f"{v:.4g}" for v in g["r"])), (f"{pre}Np", g["horizon"])]
+            extra = {k: v for k, v in g.items() if k not in ("q", "r", "horizon")}
+        else:
+            extra = g
+        cols += [(f"{pre}{k}", v) for k, v in extra.items()]
     return cols
 
 
@@ -164,7 +171,7 @@ def write_table(root: Path, name: str, header: list[str], rows: list[list[Any]],
 def best_episodes(cfg: ExperimentConfig, summary: Mapping[str, Any]) -> dict[str, EpisodeResult]:
     """Re-run the non-optimised MPC and each algorithm's best controller (one batch)."""
     names = ["non-optimised"] + list(summary["algorithms"])
-    ctrls = [baseline_controller(cfg.scenario)] + [
+    ctrls = [baseline_controller(cfg.scenario, cfg.controller.family)] + [
         Controller.from_dict(summary["best_runs"][a]["best_controller"]) for a in summary["algorithms"]]
     eps = run_episodes(cfg.scenario, ctrls, plant=cfg.plant, mpc=cfg.mpc, weights=cfg.weights)
     return dict(zip(names, eps, strict=True))
