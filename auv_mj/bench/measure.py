@@ -209,6 +209,18 @@ def _path_of(before: tuple[int, ...], after: tuple[int, ...]) -> str:
     return "other"
 
 
+def _replayed_episode(scenario: Scenario, horizon: int, plant: PlantOptions
+                      ) -> tuple[dict[str, Any], Any, float, np.ndarray]:
+    """The baseline gains at ``horizon``, their closed-loop episode on ``plant``, the MPC's model
+    speed (m/s) and the reference times (s) a replay of that episode needs."""
+    base = baseline_controller(scenario)
+    gains = {p: dataclasses.replace(g, horizon=horizon) for p, g in base.gains.items()}
+    ep = run_episode(scenario, Controller(gains), plant=plant, mpc=MPC_OPTIONS)
+    model_speed = float(scenario.speed if MPC_OPTIONS.model_speed is None
+                        else MPC_OPTIONS.model_speed)
+    return gains, ep, model_speed, np.arange(len(ep.t) + horizon + 1) * scenario.ts
+
+
 def mpc_solve_samples(scenario: Scenario, horizon: int, replays: int,
                       plant: PlantOptions = MUJOCO) -> dict[str, Any]:
     """Times (s) of every MPC solve while replaying a real MuJoCo closed-loop episode, by path.
@@ -217,12 +229,7 @@ def mpc_solve_samples(scenario: Scenario, horizon: int, replays: int,
     episode's measured states are fed to a fresh MPC built exactly as the runner builds it; the
     first (untimed) replay must reproduce the episode's commands (``replay_max_abs_diff``).
     """
-    base = baseline_controller(scenario)
-    gains = {p: dataclasses.replace(g, horizon=horizon) for p, g in base.gains.items()}
-    ep = run_episode(scenario, Controller(gains), plant=plant, mpc=MPC_OPTIONS)
-    model_speed = float(scenario.speed if MPC_OPTIONS.model_speed is None
-                        else MPC_OPTIONS.model_speed)
-    t_ref = np.arange(len(ep.t) + horizon + 1) * scenario.ts
+    gains, ep, model_speed, t_ref = _replayed_episode(scenario, horizon, plant)
     times: list[float] = []
     paths: list[str] = []
     mismatch = 0.0
@@ -261,12 +268,7 @@ def batch_solve_samples(scenario: Scenario, horizon: int, replays: int,
     makes per loop and sample) timed while replaying the same MuJoCo closed-loop episode."""
     from auv_mj.control.batch import STEP_ACTIVE_SET, STEP_SHORTCUT, MPCBatch
 
-    base = baseline_controller(scenario)
-    gains = {p: dataclasses.replace(g, horizon=horizon) for p, g in base.gains.items()}
-    ep = run_episode(scenario, Controller(gains), plant=plant, mpc=MPC_OPTIONS)
-    model_speed = float(scenario.speed if MPC_OPTIONS.model_speed is None
-                        else MPC_OPTIONS.model_speed)
-    t_ref = np.arange(len(ep.t) + horizon + 1) * scenario.ts
+    gains, ep, model_speed, t_ref = _replayed_episode(scenario, horizon, plant)
     names = {STEP_SHORTCUT: "shortcut", STEP_ACTIVE_SET: "warm_active"}
     times: list[float] = []
     paths: list[str] = []
