@@ -15,18 +15,7 @@ from auv_mj.robustness.config import build_study_config, load_study_config
 from auv_mj.study.store import config_hash
 from auv_mj.vehicle import load
 from experiment.conftest import TINY  # noqa: E402  (tests/ is on sys.path, see conftest)
-
-STUDY = """\
-name: tiny_study
-seed: 3
-studies:
-  - name: heading
-    scenario: {preset: heading_design, duration: 2}
-    controllers:
-      - {name: base, baseline: true}
-conditions: {linear: true, nominal: false}
-outputs: {figures: false, rerun: false}
-"""
+from test_study import STUDY  # noqa: E402  (the tiny robustness study of the study-layer tests)
 
 
 @pytest.fixture()

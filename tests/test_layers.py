@@ -74,8 +74,8 @@ def _module_name(path: Path) -> str:
 
 
 def _private_uses(path: Path) -> list[str]:
-    """``from auv_mj.x import _name`` and ``alias._name`` (alias an imported auv_mj module) where
-    ``auv_mj.x`` is another module than ``path``."""
+    """``from auv_mj.x import _name``, ``from auv_mj.x import name as _alias`` and ``alias._name``
+    (alias an imported auv_mj module) where ``auv_mj.x`` is another module than ``path``."""
     this = _module_name(path)
     tree = ast.parse(path.read_text())
     out, aliases = [], {}
@@ -85,6 +85,9 @@ def _private_uses(path: Path) -> list[str]:
                 target = f"{node.module}.{alias.name}"
                 if alias.name.startswith("_") and node.module != this:
                     out.append(f"{node.lineno}: from {node.module} import {alias.name}")
+                elif (alias.asname or "").startswith("_"):  # a public name hidden as private
+                    out.append(f"{node.lineno}: from {node.module} import {alias.name} "
+                               f"as {alias.asname}")
                 elif not alias.name.startswith("_"):
                     aliases[alias.asname or alias.name] = target
         elif isinstance(node, ast.Import):

@@ -47,8 +47,7 @@ from auv_mj.closedloop.options import (
 from auv_mj.control.mpc import DEFAULT_OSQP_SETTINGS
 from auv_mj.linear import linear_model
 from auv_mj.plant.model import rigid_mass_matrices
-from auv_mj.plant import mujoco_plant as _mp
-from auv_mj.plant.mujoco_plant import MujocoPlant, trim_state
+from auv_mj.plant.mujoco_plant import FORCE_HOOKS, MujocoPlant, trim_state
 from auv_mj.scenarios import Scenario
 from auv_mj.vehicle.constants import COEFFICIENTS, VehicleParams
 from auv_mj.vehicle.frames import FLIP, FLIP6
@@ -388,7 +387,7 @@ def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
     # The plant's own control-callback dispatcher calls the naive forces at every integrator stage
     # (the numba hook is detached), so the naive episode steps exactly as MujocoPlant.step does.
     hook = _CallbackHook(forces, vehicle.model, vehicle.data)
-    _mp.FORCE_HOOKS[id(vehicle.data)] = hook
+    FORCE_HOOKS[id(vehicle.data)] = hook
     try:
         for k in range(k_total):
             pose[k, :5] = s.eta[0, :5]

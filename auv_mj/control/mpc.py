@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_mj.control import validation as _check
+from auv_mj.control import validation
 from auv_mj.control.boxqp import BoxQP
 from auv_mj.control.condensed import build_condensed_qp, build_shortcut, spd_inverse
 from auv_mj.control.osqp_workspace import OSQP_INFTY, OsqpSession
@@ -190,17 +190,17 @@ class MPC(QPPath):
         shortcut: bool = True,
         active_set_warm: bool = True,
     ) -> None:
-        A, B = _check.plant(A, B)
+        A, B = validation.plant(A, B)
         nx, nu = B.shape
         self.nx, self.nu = nx, nu
-        self.horizon = _check.horizon(horizon)
-        self.q = _check.positive("q", q, nx)
-        self.r = _check.positive("r", r, nu)
-        self.u_min, self.u_max, self.du_max, self.x_min, self.x_max = _check.bounds(
+        self.horizon = validation.horizon(horizon)
+        self.q = validation.positive("q", q, nx)
+        self.r = validation.positive("r", r, nu)
+        self.u_min, self.u_max, self.du_max, self.x_min, self.x_max = validation.bounds(
             nx, nu, u_min, u_max, du_max, x_min, x_max
         )
-        self.soft_weight, self.soft_weight_quad = _check.soft_weights(soft_weight, soft_weight_quad)
-        self.warm_start = _check.warm_start(warm_start)
+        self.soft_weight, self.soft_weight_quad = validation.soft_weights(soft_weight, soft_weight_quad)
+        self.warm_start = validation.warm_start(warm_start)
         self.accept_inaccurate = bool(accept_inaccurate)
         self.settings = {**DEFAULT_OSQP_SETTINGS, **(settings or {})}
         if self.warm_start is WarmStart.COLD:
@@ -352,7 +352,7 @@ class MPC(QPPath):
             self._has_u_prev = False
             self._vu[...] = 0.0
         else:
-            u_prev = _check.vector("u_prev", u_prev, self.nu)
+            u_prev = validation.vector("u_prev", u_prev, self.nu)
             self._vu[...] = np.clip(u_prev, self.u_min, self.u_max)
             self._has_u_prev = True
         if self._sc is not None:
