@@ -383,21 +383,44 @@ def _run_report(args: argparse.Namespace) -> int:
 
 
 def _add_findings(p: argparse.ArgumentParser) -> None:
-    p.add_argument("dirs", nargs="+", metavar="DIR", help="results folders of `auv-mj run`")
+    p.add_argument("dirs", nargs="+", metavar="DIR",
+                   help="results folders: experiments (`auv-mj run`), robustness studies, tuners "
+                        "reports, or folders of them")
     p.add_argument("--out", default=None, help="output folder (default: the first DIR)")
+    p.add_argument("--copy-sources", action="store_true",
+                   help="also copy each source's text reports (claims.md, tables/*.md, "
+                        "findings.md) to OUT/sources/, for a self-contained snapshot")
+    p.add_argument("--figure", action="append", default=[], metavar="PNG[=NAME]",
+                   help="copy a figure to OUT/figures/NAME (default: its folders joined by _), "
+                        "shrunk below 100 KB; repeatable")
 
 
 def _run_findings(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from auv_mj.report.figures import shrink_png
     from auv_mj.report.findings import write_findings
 
     for d in args.dirs:
         if not Path(d).is_dir():
             raise InputError(f"{d}: no such results folder")
+    figures = []
+    for item in args.figure:
+        src, _, name = item.partition("=")
+        path = Path(src)
+        if not path.is_file() or path.suffix.lower() != ".png":
+            raise InputError(f"--figure {item}: no such PNG file")
+        name = name or "_".join(p for p in path.parts[-4:] if p not in ("figures", "results"))
+        if Path(name).name != name or not name.endswith(".png"):
+            raise InputError(f"--figure {item}: NAME must be a file name ending in .png")
+        figures.append((path, name))
     out = Path(args.out) if args.out else Path(args.dirs[0])
-    command = "auv-mj findings " + " ".join(args.dirs) + (f" --out {args.out}" if args.out else "")
-    result = write_findings(args.dirs, out, command)
+    command = ("auv-mj findings " + " ".join(args.dirs) + (f" --out {args.out}" if args.out else "")
+               + (" --copy-sources" if args.copy_sources else "")
+               + "".join(f" --figure {f}" for f in args.figure))
+    result = write_findings(args.dirs, out, command, copy_sources=args.copy_sources)
+    for path, name in figures:
+        shrink_png(path, out / "figures" / name)
     print(f"auv-mj: {len(result['statements'])} findings of {result['studies']} studies in "
           f"{out / 'findings.md'}", file=sys.stderr)
     return 0

@@ -16,8 +16,8 @@ name: robustness
 description: >
   Heading step (W1) and depth sine (W3) at 5 m/s and at 1.8288 m/s. Controllers: the
   non-optimised MPC, the paper's published heading gains, the best run of every algorithm tuned on
-  the linear plant, IBKA tuned on the MuJoCo plant, and (heading, 5 m/s) IBKA tuned nominally and
-  robustly. Conditions: the linear plant, the nominal vehicle and 12 perturbation families of 100
+  the linear plant, IBKA tuned on the MuJoCo plant, and (heading, 5 m/s) every run of IBKA tuned
+  nominally and robustly. Conditions: the linear plant, the nominal vehicle and 12 perturbation families of 100
   plants.
 seed: 2025
 plant: {rpm_limit: 4500}          # 5 m/s needs 3979 rpm (the vehicle's own limit is 1500)
@@ -32,8 +32,9 @@ studies:
       - {name: paper_bka, paper: {table: "3/5", controller: bka}}
       - {name: linear, results: results/heading_w1/linear_5, algorithms: all}    # linear_ibka, linear_bka
       - {name: mujoco_ibka, results: results/heading_w1/mujoco_5, algorithm: ibka}
-      - {name: nominal_ibka, results: results/robust_tuning/nominal, algorithm: ibka}
-      - {name: robust_ibka, results: results/robust_tuning/robust, algorithm: ibka}
+      # every run of both arms of robust_tuning.yaml (nominal_ibka_run000, ...)
+      - {name: nominal_ibka, results: results/robust_tuning/nominal, algorithm: ibka, runs: all}
+      - {name: robust_ibka, results: results/robust_tuning/robust, algorithm: ibka, runs: all}
   - name: heading_design
     scenario: heading_design
     weights: W1

@@ -12,7 +12,6 @@ from auv_mj.closedloop import (
     Controller, LoopGains, MPCOptions, PlantOptions, baseline_controller, run_episode, run_episodes,
 )
 from auv_mj.closedloop.episode import mpc_model
-from auv_mj.control.mpc import MPC
 from auv_mj.errors import InputError
 from auv_mj.metrics import WEIGHTS, compute_metrics, fitness
 from auv_mj.scenarios import preset
@@ -33,14 +32,40 @@ def test_linear_plant_is_the_discrete_model_exactly():
     for k in range(len(ep.t)):
         np.testing.assert_allclose(lp.states[k], x, atol=1e-12)
         x = model.Ad @ x + model.Bd[:, 0] * lp.applied[k]
-    # and every command is what an independent MPC gives on the recorded state
+    # and every command is the first move of the MPC's QP on the recorded state, solved here
+    # independently (bounded least squares, not the package's MPC or OSQP)
     g = ep.controller.gains["steering"]
-    mpc = MPC(model.Ad, model.Bd, g.q, g.r, g.horizon, u_min=-math.radians(20), u_max=math.radians(20))
-    mpc.reset(u_prev=np.zeros(1))
     ref = sc.loop("steering").reference_states(np.arange(len(ep.t) + g.horizon + 1) * sc.ts)
     for k in range(len(ep.t)):
-        u = mpc.solve(lp.states[k], ref[k + 1:k + 1 + g.horizon])[0]
-        assert abs(u - lp.command[k]) < 1e-9
+        u = independent_first_move(model.Ad, model.Bd, np.asarray(g.q), np.asarray(g.r),
+                                   g.horizon, lp.states[k], ref[k + 1:k + 1 + g.horizon],
+                                   math.radians(20))
+        assert u[0] == pytest.approx(lp.command[k], abs=1e-5)
+
+
+def independent_first_move(a, b, q, r, n, x0, ref, limit):
+    """First input of min sum_{j=1..n} |x_j - ref_j|^2_Q + |u_{j-1}|^2_R subject to
+    |u| <= limit, x_{j+1} = a x_j + b u_j: the condensed problem built by simulating the model,
+    as a bounded linear least-squares problem (scipy.optimize.lsq_linear, BVLS)."""
+    from scipy.optimize import lsq_linear
+
+    nx, nu = b.shape
+    free, x = np.empty((n, nx)), np.asarray(x0, dtype=float)
+    for j in range(n):
+        x = a @ x
+        free[j] = x
+    gmat = np.zeros((n * nx, n * nu))
+    for i in range(n):
+        xs = b.copy()
+        for j in range(i, n):
+            gmat[j * nx:(j + 1) * nx, i * nu:(i + 1) * nu] = xs
+            xs = a @ xs
+    sw, sr = np.sqrt(np.tile(q, n)), np.sqrt(np.tile(r, n))
+    lhs = np.vstack([sw[:, None] * gmat, np.diag(sr)])
+    rhs = np.concatenate([sw * (np.asarray(ref, dtype=float).ravel() - free.ravel()),
+                          np.zeros(n * nu)])
+    sol = lsq_linear(lhs, rhs, bounds=(-limit, limit), method="bvls", tol=1e-12)
+    return sol.x[:nu]
 
 
 def test_metrics_and_fitness_from_the_traces():

@@ -185,6 +185,26 @@ def test_controllers_from_result_folders(tmp_path):
     assert len(_runs(out)) == 3
 
 
+def test_every_run_of_a_result_folder_as_one_group(tmp_path):
+    res = _result_dir(tmp_path)
+    text = STUDY_FROM_RESULTS.replace("RES", str(res)).replace(
+        "{results: " + str(res) + ", algorithm: ibka}",
+        "{name: arm, results: " + str(res) + ", algorithm: ibka, runs: all}")
+    cfg = load_study_config(write(tmp_path, text))
+    (study,) = cfg.studies
+    assert study.controller_names == ["arm_run000", "arm_run001", "all_ibka", "all_pso"]
+    runs = study.controllers[:2]
+    assert [c.controller.gains["steering"].horizon for c in runs] == [6, 5]  # run order
+    assert [(c.source["group"], c.source["run"], c.source["of_runs"]) for c in runs] == [
+        ("arm", 0, 2), ("arm", 1, 2)]
+    assert "group" not in study.controllers[2].source
+    with pytest.raises(InputError, match="runs: unknown value 'some'"):
+        load_study_config(write(tmp_path, text.replace("runs: all", "runs: some")))
+    # the robustness of the shipped study compares both robust_tuning arms run by run
+    shipped = (ROOT / "experiments" / "robustness.yaml").read_text()
+    assert shipped.count("results/robust_tuning/") == 2 and shipped.count("runs: all}") == 2
+
+
 @pytest.mark.parametrize("edit, message", [
     (lambda t, r: t.replace(str(r), str(r) + "_nope"), "does not exist"),
     (lambda t, r: t.replace("algorithm: ibka", "algorithm: woa"),
@@ -286,6 +306,11 @@ def test_shipped_study_configs_are_valid():
     variants = {c.name: c for c in load_config(ROOT / "experiments" / "robust_tuning.yaml")}
     assert variants["robust_tuning/robust"].robust is not None
     assert variants["robust_tuning/nominal"].robust is None
+    # like for like: the two arms differ only in the fitness (same tuner, budget, coordinates,
+    # runs and seed), with at least 5 runs each
+    nom, rob = variants["robust_tuning/nominal"], variants["robust_tuning/robust"]
+    assert nom.budget == rob.budget and nom.search == rob.search and nom.seed == rob.seed
+    assert nom.algorithms == rob.algorithms and nom.runs == rob.runs >= 5
 
 
 def test_interrupted_study_resumes_to_the_same_results(tmp_path):

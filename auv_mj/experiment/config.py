@@ -195,6 +195,15 @@ def load_config(path: str | Path, variants: Sequence[str] | None = None) -> list
     return out
 
 
+def _budget_plain(budget: Budget) -> dict[str, Any]:
+    """The budget as plain data; ``whole_iterations`` only when set, so the configs (and config
+    hashes) of folders written before the option existed stay the same."""
+    out = dataclasses.asdict(budget)
+    if not out["whole_iterations"]:
+        del out["whole_iterations"]
+    return out
+
+
 def resolved_dict(cfg: ExperimentConfig) -> dict[str, Any]:
     """The config as plain data with the defaults filled in (written to the results folder)."""
     sc = cfg.scenario.to_dict()
@@ -220,7 +229,7 @@ def resolved_dict(cfg: ExperimentConfig) -> dict[str, Any]:
             "coords": next(iter(cfg.controller.parameters.values()))[0].coord},
         "algorithms": [{"label": a.label, "name": a.method, "options": dict(a.options)}
                        for a in cfg.algorithms],
-        "budget": dataclasses.asdict(cfg.budget), "runs": cfg.runs, "seed": cfg.seed,
+        "budget": _budget_plain(cfg.budget), "runs": cfg.runs, "seed": cfg.seed,
         "outputs": dataclasses.asdict(cfg.outputs),
         "robust": None if cfg.robust is None else dict(cfg.robust),
     })

@@ -26,11 +26,7 @@ from auv_mj.study.store import ResultStore, config_hash
 
 def run_budget(cfg: ExperimentConfig, label: str) -> int:
     """Evaluations one run of ``label`` costs."""
-    if cfg.budget.evaluations is not None:
-        return cfg.budget.evaluations
-    cls = METHODS[cfg.algorithm(label).method]
-    pop = cfg.budget.pop_size
-    return cls.initial_evals(pop) + cfg.budget.iterations * cls.evals_per_iteration(pop)
+    return cfg.budget.evaluations_of(METHODS[cfg.algorithm(label).method])
 
 
 def plan_tasks(cfg: ExperimentConfig, chash: str, runs: int) -> list[RunTask]:

@@ -16,7 +16,7 @@ from typing import Any
 from auv_mj.closedloop.builtin_families import MPC_BOUNDS
 from auv_mj.errors import InputError
 from auv_mj.limits import size_error
-from auv_mj.optim import METHODS
+from auv_mj.optim import METHODS, Algorithm, whole_iterations
 from auv_mj.scenarios import PLANES, Scenario
 from auv_mj.study.schema import At, boolean, integer, interval, mapping, safe_name, string
 
@@ -36,11 +36,33 @@ class AlgorithmSpec:
 
 @dataclasses.dataclass(frozen=True)
 class Budget:
-    """Population size and a budget in iterations or evaluations (exactly one)."""
+    """Population size and a budget in iterations or evaluations (exactly one).
+
+    With ``evaluations`` an algorithm's schedules are built for the iterations the budget reaches
+    and its last iteration is cut where the budget ends; with ``whole_iterations`` as well, each
+    algorithm instead runs its full schedule of the most whole iterations that fit
+    (:func:`auv_mj.optim.whole_iterations`), so no run ends mid-iteration and a run may do a few
+    evaluations fewer than the budget (e.g. BKA 630 of 640 at population 10).
+    """
 
     pop_size: int
     iterations: int | None
     evaluations: int | None
+    whole_iterations: bool = False
+
+    def limits(self, cls: type[Algorithm]) -> tuple[int | None, int | None]:
+        """``(max_iter, max_evals)`` of :func:`auv_mj.optim.minimize` for the method ``cls``."""
+        if self.evaluations is not None and self.whole_iterations:
+            return whole_iterations(cls, self.pop_size, self.evaluations), None
+        return self.iterations, self.evaluations
+
+    def evaluations_of(self, cls: type[Algorithm]) -> int:
+        """Evaluations one run of the method ``cls`` costs (unless the method stops early)."""
+        max_iter, max_evals = self.limits(cls)
+        if max_evals is not None:
+            return max_evals
+        assert max_iter is not None
+        return cls.initial_evals(self.pop_size) + max_iter * cls.evals_per_iteration(self.pop_size)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -175,7 +197,7 @@ def algorithms_section(value: Any, at: At) -> tuple[AlgorithmSpec, ...]:
 
 
 def budget_section(value: Any, at: At) -> Budget:
-    m = mapping(value, at, {"pop_size", "iterations", "evaluations"})
+    m = mapping(value, at, {"pop_size", "iterations", "evaluations", "whole_iterations"})
     pop = integer(m.get("pop_size", 10), at.key(m, "pop_size"), minimum=2, limit="pop_size")
     it = m.get("iterations")
     ev = m.get("evaluations")
@@ -186,10 +208,14 @@ def budget_section(value: Any, at: At) -> Budget:
     if evaluations is not None and evaluations < pop:
         raise at.key(m, "evaluations").error(
             f"{evaluations} evaluations do not cover one population of {pop} (pop_size)")
+    whole = boolean(m.get("whole_iterations", False), at.key(m, "whole_iterations"))
+    if whole and evaluations is None:
+        raise at.key(m, "whole_iterations").error("whole_iterations needs a budget in "
+                                                  "'evaluations'")
     return Budget(pop,
                   None if it is None else integer(it, at.key(m, "iterations"), minimum=1,
                                                   limit="iterations"),
-                  evaluations)
+                  evaluations, whole)
 
 
 def outputs_section(value: Any, at: At) -> Outputs:

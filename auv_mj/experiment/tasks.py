@@ -55,12 +55,13 @@ ProgressFn = Callable[[str, int], None]
 
 def execute(task: RunTask, progress: ProgressFn | None = None) -> dict[str, Any]:
     """Run one tuning run and return its record (see :func:`run_record`)."""
-    from auv_mj.optim import minimize
+    from auv_mj.optim import METHODS, minimize
 
     t0 = time.perf_counter()
     cfg = build_task_config(task)
     problem = TuningProblem.from_config(cfg)
     spec = cfg.algorithm(task.label)
+    max_iter, max_evals = cfg.budget.limits(METHODS[spec.method])
 
     def callback(intermediate) -> None:
         if progress is not None:
@@ -68,7 +69,7 @@ def execute(task: RunTask, progress: ProgressFn | None = None) -> dict[str, Any]
 
     result = minimize(problem, problem.space, method=spec.method, options=dict(spec.options),
                       pop_size=cfg.budget.pop_size, rng=task.seed, workers=problem.map,
-                      max_iter=cfg.budget.iterations, max_evals=cfg.budget.evaluations,
+                      max_iter=max_iter, max_evals=max_evals,
                       callback=callback)
     best = controller_from_vector(cfg.scenario, result.x, cfg.controller.family)
     (episode,) = problem.episodes([best])  # the best controller's nominal episode, for its metrics
@@ -102,6 +103,7 @@ def run_record(task: RunTask, cfg: ExperimentConfig, result, best, episode, n_ep
         "message": res.get("message"),
         "diagnostics": res.get("diagnostics", {}),
         "history": res.get("history"),
+        "improvements": res.get("improvements"),
         "wall_time_s": wall,
         "optimizer_time_s": res.get("timing", {}).get("optimizer_s"),  # ask/tell, excl. rollouts
     }

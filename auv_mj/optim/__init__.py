@@ -9,7 +9,7 @@ one module per algorithm family, ``testfunctions`` and ``quality`` (benchmarks).
 
 from auv_mj.optim.algorithm import ITERATION_END, METHODS, Algorithm
 from auv_mj.optim.bka import BKA, IBKA, BKAOptions, IBKAOptions
-from auv_mj.optim.core import minimize, schedule_length
+from auv_mj.optim.core import minimize, schedule_length, whole_iterations
 from auv_mj.optim.ga import GA, GAOptions
 from auv_mj.optim.gp import GP, GPOptions
 from auv_mj.optim.random_search import RandomSearch
@@ -49,4 +49,5 @@ __all__ = [
     "WOAOptions",
     "minimize",
     "schedule_length",
+    "whole_iterations",
 ]

@@ -51,6 +51,7 @@ __all__ = [
     "minimize",
     "register",
     "schedule_length",
+    "whole_iterations",
 ]
 
 
@@ -80,6 +81,20 @@ def schedule_length(
         rest = int(max_evals) - cls.initial_evals(pop_size)
         T = min(T, max(0, -(-rest // cls.evals_per_iteration(pop_size))))
     return int(T)
+
+
+def whole_iterations(cls: type[Algorithm], pop_size: int, max_evals: int) -> int:
+    """The most whole iterations T whose evaluations, ``initial_evals + T * evals_per_iteration``,
+    do not exceed ``max_evals``: the algorithm's full schedule closest to an evaluation budget
+    from below (e.g. pop 10 and 640 evaluations: IBKA 30 iterations = 640 evaluations, BKA 31 =
+    630, PSO 63 = 640). ValueError when not even the initial population fits."""
+    if isinstance(max_evals, bool) or not isinstance(max_evals, (int, np.integer)):
+        raise ValueError(f"max_evals must be an int, got {max_evals!r}")
+    rest = int(max_evals) - cls.initial_evals(pop_size)
+    if rest < 0:
+        raise ValueError(f"{max_evals} evaluations do not cover {cls.name}'s initial population "
+                         f"({cls.initial_evals(pop_size)})")
+    return rest // cls.evals_per_iteration(pop_size)
 
 
 def minimize(
@@ -139,6 +154,7 @@ def minimize(
     nfev = 0
     nit_done = 0
     history: list[dict[str, Any]] = []
+    improvements: list[list[float]] = []  # [evaluation count, new best] at every improvement
     reasons: list[str] = []
     clock = {"optimizer_s": 0.0, "evaluation_s": 0.0}  # wall-clock seconds in ask/tell, in func
 
@@ -161,6 +177,7 @@ def minimize(
             space=space.to_dict(),
             diagnostics=alg.diagnostics,
             timing=dict(clock),
+            improvements=[list(e) for e in improvements],
         )
 
     def record(it: int, complete: bool) -> None:
@@ -189,6 +206,9 @@ def minimize(
             if k:
                 i = int(np.argmin(F))
                 if F[i] < best_f:
+                    running = np.minimum.accumulate(np.r_[best_f, F])
+                    for j in np.flatnonzero(running[1:] < running[:-1]):
+                        improvements.append([nfev + int(j) + 1, float(F[j])])
                     best_f, best_x = float(F[i]), X[i].copy()
             nfev += k
             alg.tell(Z[:k], F)

@@ -20,6 +20,9 @@ class OptimizeResult:
     ``timing`` holds wall-clock seconds: ``optimizer_s`` spent in the algorithm's ask/tell (its
     own overhead, e.g. fitting a Gaussian process; excludes evaluations) and ``evaluation_s``
     spent evaluating ``func``. It is the only field that differs between runs with the same seed.
+    ``improvements`` lists ``[n, f]`` for every evaluation n (1-based count) whose value f beat
+    every earlier one: the exact best-so-far after any number of evaluations, also inside an
+    iteration (the history only records iteration ends).
     """
 
     x: np.ndarray
@@ -38,6 +41,8 @@ class OptimizeResult:
     space: dict[str, Any] = field(default_factory=dict)
     diagnostics: dict[str, Any] = field(default_factory=dict)  # algorithm-specific counters
     timing: dict[str, float] = field(default_factory=dict)  # wall-clock seconds, see above
+    # [evaluation count, best so far] at every evaluation that improved on the best so far
+    improvements: list[list[float]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable dict; non-finite floats (inf) become None."""

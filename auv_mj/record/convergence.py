@@ -30,7 +30,7 @@ import numpy as np
 import rerun as rr
 
 from auv_mj.errors import InputError
-from auv_mj.record.common import PALETTE, label_number, shade, safe_name
+from auv_mj.record.common import label_number, safe_name, series_color, shade
 
 ROOT = "convergence"
 
@@ -55,7 +55,7 @@ class ConvergenceLayout:
     means: tuple[str, ...]  # entity paths of the per-algorithm means
 
     def colors(self) -> dict[str, tuple[int, int, int]]:
-        return {a: PALETTE[i % len(PALETTE)] for i, a in enumerate(self.algorithms)}
+        return {a: series_color(a, i) for i, a in enumerate(self.algorithms)}
 
 
 def _number(value: Any) -> float:
@@ -99,7 +99,7 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
     """Log ``runs`` into ``rec`` (layout in the module docstring)."""
     runs_v = validate_runs(runs)
     algorithms = tuple(dict.fromkeys(a for a, _, _ in runs_v))
-    colors = {a: PALETTE[i % len(PALETTE)] for i, a in enumerate(algorithms)}
+    colors = {a: series_color(a, i) for i, a in enumerate(algorithms)}
     layouts = []
     curves: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {a: [] for a in algorithms}
     summary = ["# Convergence", "", "| algorithm | run | iterations | evaluations | final best |",

@@ -44,7 +44,15 @@ import rerun as rr
 
 from auv_mj.closedloop.episode import EpisodeResult
 from auv_mj.errors import InputError
-from auv_mj.record.common import PALETTE, REFERENCE_COLOR, label_number, time_indexes, shade, safe_name
+from auv_mj.record.common import (
+    PALETTE,
+    REFERENCE_COLOR,
+    label_number,
+    safe_name,
+    series_color,
+    shade,
+    time_indexes,
+)
 from auv_mj.record.geometry import PROPELLER_COLUMN, VehicleGeometry, vehicle_geometry
 from auv_mj.record.scene import (
     PROPELLER_DISPLAY_SLOWDOWN,
@@ -168,9 +176,9 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
                 speed: float | None = None, scenario: Scenario | None = None,
                 geometry: VehicleGeometry | None = None) -> EpisodeLayout:
     """Log one episode under ``episodes/<name>`` (layout in the module docstring)."""
+    color = series_color(name, index)
     name = safe_name(name)
     root = f"{ROOT}/{name}"
-    color = PALETTE[index % len(PALETTE)]
     geo = geometry or vehicle_geometry()
     t = np.asarray(ep.t, dtype=float)
     k = len(t)

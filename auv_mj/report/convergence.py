@@ -107,6 +107,13 @@ def _evaluation_series(run: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     return ev_a[last], best_a[last]
 
 
+def _improvement_series(run: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """The run's ``improvements`` (evaluation count, new best) as ascending arrays."""
+    imp = run.get("improvements") or []
+    xs = np.array([int(n) for n, _ in imp], dtype=int)
+    return xs, np.minimum.accumulate(as_fitness([f for _, f in imp])) if imp else np.empty(0)
+
+
 def _curve(
     alg: str,
     label: str,
@@ -189,10 +196,16 @@ def best_at_evaluations(
 ) -> list[dict[str, Any]]:
     """Every run truncated to at most ``n_evals`` evaluations, as a run dict.
 
+    A run that lists its ``improvements`` (every evaluation count that improved on the best so
+    far, :class:`auv_mj.optim.OptimizeResult`) is read exactly: its best after exactly
+    ``n_evals`` evaluations, also inside an iteration (``exact`` True, ``nfev`` = n_evals when
+    reached). A run without them (older records) is read from its iteration-end records, the
+    conservative step function (``exact`` False, ``nfev`` the count of the record used).
+
     Each returned dict has ``algorithm``, ``run``, ``seed``, ``n_evals``, ``best_fitness`` (the
     best-so-far after at most n_evals evaluations; +inf if nothing was recorded by then),
-    ``nfev`` (the evaluation count of the record used, 0 if none), ``reached`` (the run did at
-    least n_evals evaluations) and ``history`` (the entries with ``nfev_so_far <= n_evals``), so
+    ``nfev`` (see above, 0 if none), ``reached`` (the run did at least n_evals evaluations),
+    ``exact`` and ``history`` (the entries with ``nfev_so_far <= n_evals``), so
     the result feeds straight into :func:`summary_by_algorithm` and :func:`ranksum_vs` for
     equal-evaluation tables. With ``require_budget`` (default) a run with fewer than
     ``n_evals`` evaluations raises ValueError instead of silently entering the comparison with a
@@ -204,19 +217,27 @@ def best_at_evaluations(
     short: list[str] = []
     for r in runs:
         xs, ys = _evaluation_series(r)
-        i = int(np.searchsorted(xs, n_evals, side="right")) - 1
         reached = bool(xs[-1] >= n_evals)
         if not reached:
             short.append(f"{r.get('algorithm')}#{r.get('run')} ({int(xs[-1])} evaluations)")
+        exact = r.get("improvements") is not None
+        i = int(np.searchsorted(xs, n_evals, side="right")) - 1
+        best, used = (float(ys[i]), int(xs[i])) if i >= 0 else (math.inf, 0)
+        if exact:  # every improvement with its evaluation count: the value after exactly n_evals
+            ix, iy = _improvement_series(r)
+            j = int(np.searchsorted(ix, n_evals, side="right")) - 1
+            best = float(iy[j]) if j >= 0 else math.inf
+            used = int(n_evals) if reached else int(xs[-1])
         out.append(
             {
                 "algorithm": r["algorithm"],
                 "run": r.get("run"),
                 "seed": r.get("seed"),
                 "n_evals": int(n_evals),
-                "best_fitness": float(ys[i]) if i >= 0 else math.inf,
-                "nfev": int(xs[i]) if i >= 0 else 0,
+                "best_fitness": best,
+                "nfev": used,
                 "reached": reached,
+                "exact": exact,
                 "history": [e for e in _history(r) if int(e["nfev_so_far"]) <= n_evals],
             }
         )

@@ -69,6 +69,9 @@ def summarize(runs: Sequence[Mapping[str, Any]], baseline: Mapping[str, Any] | N
     out: dict[str, Any] = {
         "algorithms": list(groups), "n_runs": {a: len(g) for a, g in groups.items()},
         "reference": ref, "equal_evaluations": n_eq,
+        # every run read at exactly n_eq evaluations (runs that record their improvements), or
+        # at its last iteration end within n_eq (older runs)
+        "equal_evaluations_exact": all(r["exact"] for r in at_eq),
         "evaluations_per_run": {a: sorted({int(r["nfev"]) for r in g}) for a, g in groups.items()},
         "equal_iterations": {"summary": stats.summary_by_algorithm(runs)},
         "equal_evaluations_stats": {"summary": stats.summary_by_algorithm(at_eq)},
@@ -150,6 +153,13 @@ def results_table(summary: Mapping[str, Any], stats_key: str) -> tuple[list[str]
         cols += [("best fitness", base["fitness"])] + _metric_columns(base["metrics"])
         rows.append([c[1] for c in cols] + [None] * (len(header) - len(cols)))
     return header or [], rows
+
+
+def _exactness(summary: Mapping[str, Any]) -> str:
+    if summary.get("equal_evaluations_exact"):
+        return ", every run read at exactly this count"
+    return (", each run read at its last complete iteration within this count, so a run whose "
+            "iteration straddles it is read a few evaluations earlier")
 
 
 def _interval(lo: float | None, hi: float | None) -> str | None:
@@ -284,7 +294,8 @@ def build_report(root: str | Path, cfg: ExperimentConfig | None = None) -> dict[
         summary["wall_time_s"] = sum(s["wall_time_s"] for s in timing["sessions"])
     for key, name, title in (("equal_iterations", "results", "Best of runs and statistics "
                               "(equal iterations)"), ("equal_evaluations_stats", "equal_evaluations",
-                              f"Statistics at equal evaluations ({summary['equal_evaluations']})")):
+                              f"Statistics at equal evaluations ({summary['equal_evaluations']}"
+                              f"{_exactness(summary)})")):
         header, rows = results_table(summary, key)
         write_table(root, name, header, rows, f"{cfg.name}: {title}")
     episodes = best_episodes(cfg, summary)

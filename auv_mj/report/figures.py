@@ -17,6 +17,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from auv_mj.report.colors import COLORS, LABELS, algorithm_color, algorithm_label
 from auv_mj.report.stats import (
     Curve,
     convergence_by_evaluations,
@@ -24,68 +25,10 @@ from auv_mj.report.stats import (
     mean_band,
 )
 
-__all__ = ["COLORS", "LABELS", "algorithm_color", "algorithm_label", "plot_convergence"]
+__all__ = ["COLORS", "LABELS", "algorithm_color", "algorithm_label", "plot_convergence",
+           "shrink_png"]
 
-# Fixed colours for the known methods (colour-blind-friendly Okabe-Ito and tab10 hues); the
-# proposed method, IBKA, gets the strongest one and is drawn on top.
-COLORS: dict[str, str] = {
-    "ibka": "#D55E00",  # vermillion
-    "bka": "#0072B2",  # blue
-    "woa": "#009E73",  # bluish green
-    "woa_dim": "#637939",  # olive (WOA with A and C per dimension)
-    "pso": "#CC79A7",  # reddish purple
-    "ga": "#E69F00",  # orange
-    "gwo": "#56B4E9",  # sky blue
-    "cmaes": "#000000",  # black
-    "de": "#8C564B",  # brown
-    "random": "#7F7F7F",  # grey
-    "tpe": "#17BECF",  # cyan
-    "gp": "#393B79",  # dark blue
-}
-_FALLBACK = (
-    "#1F77B4",
-    "#FF7F0E",
-    "#2CA02C",
-    "#D62728",
-    "#9467BD",
-    "#8C564B",
-    "#E377C2",
-    "#BCBD22",
-    "#17BECF",
-    "#393B79",
-    "#637939",
-    "#8C6D31",
-    "#843C39",
-    "#7B4173",
-)
-LABELS: dict[str, str] = {
-    "ibka": "IBKA",
-    "bka": "BKA",
-    "woa": "WOA",
-    "woa_dim": "WOA (per dimension)",
-    "pso": "PSO",
-    "ga": "GA",
-    "gwo": "GWO",
-    "cmaes": "CMA-ES",
-    "de": "DE",
-    "random": "Random search",
-    "tpe": "TPE",
-    "gp": "GP-EI",
-}
 _MARKERS = ("o", "s", "^", "v", "D", "P", "X", "<", ">", "h")
-
-
-def algorithm_color(name: str) -> str:
-    """Colour of an algorithm: fixed for the known methods, else a stable hash of the name."""
-    key = name.lower()
-    if key in COLORS:
-        return COLORS[key]
-    return _FALLBACK[zlib.crc32(key.encode()) % len(_FALLBACK)]
-
-
-def algorithm_label(name: str) -> str:
-    """Display name (IBKA, CMA-ES, ...); unknown names are shown as given."""
-    return LABELS.get(name.lower(), name)
 
 
 def _marker(name: str) -> str:
@@ -220,3 +163,24 @@ def plot_convergence(
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, format="png", metadata={"Software": None})
     return out
+
+
+def shrink_png(src: str | Path, dst: str | Path, max_bytes: int = 100_000,
+               width: int = 1000) -> Path:
+    """A copy of the PNG ``src`` at ``dst`` small enough for a repository page: at most
+    ``width`` pixels wide (aspect kept), an adaptive 128-colour palette, halving the width
+    further until the file is under ``max_bytes``."""
+    from PIL import Image
+
+    dst = Path(dst)
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    with Image.open(src) as im:
+        rgb = im.convert("RGB")
+    w = min(width, rgb.width)
+    while True:
+        h = max(1, round(rgb.height * w / rgb.width))
+        small = rgb.resize((w, h), Image.LANCZOS) if w != rgb.width else rgb
+        small.quantize(colors=128, method=Image.Quantize.MEDIANCUT).save(dst, optimize=True)
+        if dst.stat().st_size <= max_bytes or w <= 200:
+            return dst
+        w = int(w * 0.8)

@@ -49,7 +49,7 @@ TOP_KEYS = {"name", "description", "vehicle", "seed", "plant", "mpc", "chunk_siz
             "conditions", "outputs"}
 STUDY_KEYS = {"name", "scenario", "weights", "controllers"}
 CONTROLLER_KEYS = {"name", "baseline", "gains", "paper", "results", "algorithm", "algorithms",
-                   "source"}
+                   "runs", "source"}
 SOURCES = ("baseline", "gains", "paper", "results")
 CONDITION_KEYS = {"linear", "nominal", "families"}
 OUTPUT_KEYS = {"figures", "rerun"}
@@ -249,15 +249,33 @@ def _results_controllers(m: Mapping[str, Any], at: At, base_dir: Path
         if a not in available:
             raise at.key(m, "algorithms" if multi else "algorithm").error(
                 f"unknown algorithm {a!r} in {root}; it has {available or 'no finished runs'}")
+    runs = string(m.get("runs", "best"), at.key(m, "runs"), choices=("best", "all"))
     out = []
     tuned = _tuned_on(root)
     for a in algs:
-        data, info = _best_in_results(root, a, at)
-        ctrl = Controller.from_dict(data, where=f"{root}: {a} best_controller")
-        src = {"source": "results", "dir": str(root), "algorithm": a, **info,
-               "tuned_on": tuned}
-        out.append((a if multi else None, ctrl, src))
+        picked = ([_best_in_results(root, a, at)] if runs == "best"
+                  else _every_run_in_results(root, a, at))
+        for data, info in picked:
+            ctrl = Controller.from_dict(data, where=f"{root}: {a} best_controller")
+            src = {"source": "results", "dir": str(root), "algorithm": a, **info,
+                   "tuned_on": tuned}
+            if runs == "all":
+                src["of_runs"] = len(picked)
+            out.append((a if multi else None, ctrl, src))
     return out
+
+
+def _every_run_in_results(root: Path, algorithm: str, at: At
+                          ) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+    """(best_controller data, run info) of every finished run of ``algorithm``, by run index."""
+    records = []
+    for p in sorted((root / "runs" / algorithm).glob("run_*.json")):
+        try:
+            records.append(json.loads(p.read_text()))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise at.error(f"{p}: not a valid run file ({exc})") from None
+    return [(r["best_controller"], {"run": r.get("run"), "best_fitness": r.get("best_fitness")})
+            for r in sorted(records, key=lambda r: r.get("run", 0))]
 
 
 def _controllers(value: Any, at: At, scenario: Scenario, base_dir: Path
@@ -294,6 +312,9 @@ def _controllers(value: Any, at: At, scenario: Scenario, base_dir: Path
                     nm = name or f"{src['algorithm']}_{Path(src['dir']).name}"
                 else:
                     nm = f"{name}_{alg}" if name else f"{alg}_{Path(src['dir']).name}"
+                if "of_runs" in src:  # every run's controller: one group of them
+                    src["group"] = nm
+                    nm = f"{nm}_run{src['run']:03d}"
                 entries.append((nm, ctrl, src))
         for nm, ctrl, src in entries:
             _check_planes(ctrl, scenario, a, f"controller {nm!r}")

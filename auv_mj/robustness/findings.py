@@ -27,6 +27,9 @@ def _source_text(src: Mapping[str, Any]) -> str:
         where = (f"tuned on the {t.get('plant')} plant" + (f" at {t['speed']:g} m/s" if
                  isinstance(t.get("speed"), (int, float)) else "")
                  + (" with a robust fitness" if t.get("robust") else "")) if t else "tuned"
+        if "of_runs" in src:  # one of every run's controllers (runs: all)
+            return (f"{src.get('algorithm', '').upper()} run {src.get('run')} (of "
+                    f"{src['of_runs']}) of {src.get('dir')} ({where})")
         return f"best {src.get('algorithm', '').upper()} run of {src.get('dir')} ({where})"
     return src.get("note") or "explicit gains"
 

@@ -11,6 +11,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from auv_mj.errors import InputError
@@ -46,6 +47,42 @@ def test_serial_run_writes_every_run_with_its_budget(tiny_config, tmp_path):
     assert seeds[("ibka", 0)] == seeds[("pso", 0)] != seeds[("ibka", 1)]  # paired across algorithms
     assert (out / "baseline.json").exists() and (out / "config.yaml").exists()
 
+
+
+def test_whole_iterations_give_each_algorithm_its_full_schedule(tiny_config, tmp_path):
+    """Budget 30 at population 4, by hand: IBKA 4 + 2 x 9 = 22 (3 iterations would need 31), PSO
+    4 + 6 x 4 = 28; every run ends on a complete iteration, the report compares them at exactly
+    22 evaluations, and the config hash of a config without the option is unchanged."""
+    text = tiny_config.read_text().replace("{pop_size: 4, iterations: 2}",
+                                           "{pop_size: 4, evaluations: 30, whole_iterations: true}")
+    path = tmp_path / "whole.yaml"
+    path.write_text(text)
+    (cfg,) = load_config(path)
+    assert {a: run_budget(cfg, a) for a in ("ibka", "pso")} == {"ibka": 22, "pso": 28}
+    out = run_experiment(cfg, tmp_path / "whole", backend="serial", progress=False)
+    recs = _records(out)
+    assert {(r["algorithm"], r["nfev"], r["nit"]) for r in recs.values()} == {
+        ("ibka", 22, 2), ("pso", 28, 6)}
+    assert all(h["complete"] for r in recs.values() for h in r["history"])
+    from auv_mj.report.experiment import build_report
+
+    summary = build_report(out, cfg)
+    assert summary["equal_evaluations"] == 22 and summary["equal_evaluations_exact"]
+    at22: dict[str, list[float]] = {"ibka": [], "pso": []}
+    for r in recs.values():
+        for h in r["history"]:  # the improvements agree with the iteration-end records
+            assert min(f for n, f in r["improvements"] if n <= h["nfev_so_far"]) == h["best_so_far"]
+        at22[r["algorithm"]].append(min(f for n, f in r["improvements"] if n <= 22))
+    for alg, values in at22.items():  # PSO read at exactly 22, inside its 6th iteration
+        assert summary["equal_evaluations_stats"]["summary"][alg]["median"] == float(
+            np.median(values))
+    from auv_mj.experiment.config import resolved_dict
+    from auv_mj.study.store import config_hash
+
+    (plain,) = load_config(tiny_config)
+    assert "whole_iterations" not in resolved_dict(plain)["budget"]
+    assert resolved_dict(cfg)["budget"]["whole_iterations"] is True
+    assert config_hash(resolved_dict(plain)) != config_hash(resolved_dict(cfg))
 
 
 def test_a_run_does_not_depend_on_the_other_algorithms_of_the_config(tiny_config, tmp_path):

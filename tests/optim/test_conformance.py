@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import json
+import math
 import time
 
 import numpy as np
 import pytest
 
-from auv_mj.optim import METHODS, OptimizeResult, SearchSpace, minimize
+from auv_mj.optim import METHODS, OptimizeResult, SearchSpace, minimize, whole_iterations
 from auv_mj.optim.testfunctions import shifted_rastrigin, shifted_sphere
 
 ALL = sorted(METHODS)
@@ -79,14 +80,49 @@ def test_same_seed_bit_identical(method: str) -> None:
     assert as_json(run(method, rng=g1)) == as_json(run(method, rng=g2))
 
 
+def hand_counted(method: str, pop: int = POP) -> tuple[int, int]:
+    """(evaluations of the initial population, evaluations per later iteration), counted from the
+    algorithms' definitions, not from their classes: every method evaluates its initial
+    population once; BKA evaluates the population twice per iteration (attack, then migration);
+    IBKA adds one lens-opposition point; every other method evaluates one population (CMA-ES
+    and DE one generation, TPE, GP and random search a batch of pop points)."""
+    per = {"bka": 2 * pop, "ibka": 2 * pop + 1}.get(method, pop)
+    return pop, per
+
+
+def test_hand_counts_cover_every_method() -> None:
+    assert set(ALL) == {"bka", "cmaes", "de", "ga", "gp", "gwo", "ibka", "pso", "random", "tpe",
+                        "woa"}
+
+
+class Counter:
+    """Objective that counts its calls, and the count at every iteration end (callback)."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+        self.at_ends: list[int] = []
+
+    def __call__(self, x: np.ndarray) -> float:
+        self.calls += 1
+        return mixed(x)
+
+    def callback(self, _res: OptimizeResult) -> None:
+        self.at_ends.append(self.calls)
+
+
 @pytest.mark.parametrize("method", ALL)
 @pytest.mark.parametrize("iters", [0, 1, 4])
 def test_evaluation_counts_max_iter(method: str, iters: int) -> None:
+    init, per = hand_counted(method)
+    count = Counter()
+    res = run(method, count, max_iter=iters, callback=count.callback)
+    assert count.calls == res.nfev == init + iters * per
+    # the objective's own count at each iteration end: the initial population, then one
+    # iteration's worth each time
+    assert np.diff([0] + count.at_ends).tolist() == [init] + [per] * iters
+    # and the class's declared counts agree with the objective's
     cls = METHODS[method]
-    rec = Recorder()
-    res = run(method, rec, max_iter=iters)
-    init, per = cls.initial_evals(POP), cls.evals_per_iteration(POP)
-    assert res.nfev == len(rec.xs) == init + iters * per
+    assert (cls.initial_evals(POP), cls.evals_per_iteration(POP)) == (init, per)
     assert res.nit == iters and len(res.history) == iters + 1
     steps = np.diff([0] + [h["nfev_so_far"] for h in res.history])
     assert steps.tolist() == [init] + [per] * iters
@@ -143,9 +179,9 @@ def test_all_nonfinite(method: str) -> None:
 
 @pytest.mark.parametrize("method", ALL)
 def test_constant_function(method: str) -> None:
-    cls = METHODS[method]
+    init, per = hand_counted(method)
     res = run(method, lambda x: 1.0, max_iter=30)
-    assert res.nfev == cls.initial_evals(POP) + 30 * cls.evals_per_iteration(POP)
+    assert res.nfev == init + 30 * per
     assert res.fun == 1.0
 
 
@@ -175,9 +211,8 @@ def test_map_like_callable(method: str) -> None:
     serial = run(method, max_iter=3)
     mapped = run(method, max_iter=3, workers=my_map)
     assert as_json(serial) == as_json(mapped)
-    cls = METHODS[method]
     assert sum(calls) == mapped.nfev
-    assert calls[0] == cls.initial_evals(POP)  # the whole initial population in one map call
+    assert calls[0] == hand_counted(method)[0]  # the whole initial population in one map call
 
 
 @pytest.mark.parametrize("method", ALL)
@@ -343,3 +378,39 @@ def test_model_based_integer_log_dimension(method: str) -> None:
     X = np.array(rec.xs)
     assert np.all(X[:, 1] == np.round(X[:, 1])) and np.all((X[:, 1] >= 1) & (X[:, 1] <= 40))
     assert res.nfev == 24
+
+
+def test_whole_iterations_at_the_paper_budget_by_hand() -> None:
+    """Population 10, 640 evaluations: IBKA 10 + 30 x 21 = 640, BKA 10 + 31 x 20 = 630 (32
+    would need 650), one-population methods 10 + 63 x 10 = 640."""
+    counts = {m: whole_iterations(METHODS[m], 10, 640) for m in ("ibka", "bka", "pso", "de")}
+    assert counts == {"ibka": 30, "bka": 31, "pso": 63, "de": 63}
+    with pytest.raises(ValueError, match="initial population"):
+        whole_iterations(METHODS["pso"], 10, 9)
+
+
+@pytest.mark.parametrize("method", ALL)
+@pytest.mark.parametrize("budget", [6, 40, 61])
+def test_whole_iterations_are_the_most_that_fit(method: str, budget: int) -> None:
+    init, per = hand_counted(method)
+    T = whole_iterations(METHODS[method], POP, budget)
+    assert T == max(t for t in range(budget + 1) if init + t * per <= budget)
+    count = Counter()
+    res = run(method, count, max_iter=T)
+    assert count.calls == res.nfev == init + T * per <= budget < init + (T + 1) * per
+    assert all(h["complete"] for h in res.history)
+
+
+@pytest.mark.parametrize("method", ALL)
+def test_improvements_are_the_running_minimum_of_every_evaluation(method: str) -> None:
+    rec = Recorder()
+    res = run(method, rec, max_evals=47, max_iter=None)  # a final iteration cut short
+    values = [mixed(x) for x in rec.xs]
+    expected, best = [], math.inf
+    for n, v in enumerate(values, start=1):
+        if v < best:
+            best = v
+            expected.append([n, v])
+    assert res.improvements == expected
+    assert res.improvements[-1][1] == res.fun
+    assert res.to_dict()["improvements"] == expected

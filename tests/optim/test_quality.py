@@ -72,5 +72,18 @@ def test_quality_table_smoke() -> None:
     assert sum(line.startswith("| bka") for line in lines) == 2
     rows = (("bka", "bka", {}), ("random", "random", {}))
     med = quality_medians(seeds=2, dim=3, evals=100, rows=rows, functions=SHIFTED[:1])
-    assert set(med) == {"bka", "random"}
-    assert "1/1" in format_table(med) or "0/1" in format_table(med)
+    # the medians are those of independent minimize calls with seeds 0 and 1
+    f = SHIFTED[0](3)
+    for label in ("bka", "random"):
+        direct = [minimize(f, f.bounds, method=label, rng=s, max_evals=100).fun for s in (0, 1)]
+        assert med[label] == {f.name: float(np.median(direct))}
+
+
+def test_format_table_counts_wins_on_shifted_functions_only() -> None:
+    """Known answers: a row wins where its median is strictly below the baseline's."""
+    med = {"a": {"shifted_x": 1.0, "shifted_y": 5.0, "plain": 0.0},
+           "b": {"shifted_x": 3.0, "shifted_y": 3.0, "plain": 9.0},
+           "random": {"shifted_x": 2.0, "shifted_y": 3.0, "plain": 1.0}}
+    rows = {line.split("|")[1].strip(): line.split("|")[-2].strip()
+            for line in format_table(med).splitlines()[2:]}
+    assert rows == {"a": "1/2", "b": "0/2", "random": "-"}  # ties (b on y) are not wins

@@ -6,6 +6,7 @@ import csv
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from auv_mj.cli import main
@@ -79,3 +80,86 @@ def test_findings_bad_folder_is_one_line_exit_2(tmp_path: Path,
     (d / "config.yaml").write_text("name: x\n")
     assert main(["findings", str(tmp_path / "r")]) == 2
     assert "no summary.json" in capsys.readouterr().err
+
+
+def _robustness_folder(root: Path) -> Path:
+    """A robustness folder whose summary.json has two groups of 3 runs with known medians."""
+    d = root / "robustness"
+    d.mkdir(parents=True)
+    (d / "study.json").write_text(json.dumps({"kind": "robustness"}))
+    (d / "findings.md").write_text("# Findings: synthetic\n")
+    medians = {"base": [4.0, 6.0, 50.0, 60.0]}
+    for i in range(3):  # conditions: linear, nominal, current, noise
+        medians[f"nom_run{i:03d}"] = [1.0 + i, 2.0 + i, 10.0 + i, 20.0 + 10 * i]
+        medians[f"rob_run{i:03d}"] = [2.0 + i, 3.0 + i, 5.0 + i, 8.0 + i]
+    conds = ["linear", "nominal", "current", "noise"]
+    stats = {c: {k: {"fitness": {"median": m[j]}} for j, k in enumerate(conds)}
+             for c, m in medians.items()}
+    ranking = {k: sorted(medians, key=lambda c, j=j: medians[c][j]) for j, k in enumerate(conds)}
+    controllers = {c: {"source": {"group": c.split("_")[0]} if "_run" in c else {}}
+                   for c in medians}
+    (d / "summary.json").write_text(json.dumps({"studies": {"heading": {
+        "stats": stats, "ranking": ranking, "controllers": controllers}}}))
+    return d
+
+
+def test_findings_read_robustness_tuners_and_other_studies(studies: Path, tmp_path: Path) -> None:
+    _robustness_folder(studies)
+    tun = studies / "tuners_study" / "tuners"
+    tun.mkdir(parents=True)
+    (tun / "tuners.json").write_text(json.dumps({"studies": {"heading/linear": {
+        "rows": [{"budget": 100, "algorithm": "ibka", "median_best": 3.0},
+                 {"budget": 100, "algorithm": "pso", "median_best": 2.0}],
+        "paired": [{"budget": 100, "algorithm": "pso", "p_holm": 0.01, "better": "pso"}]}}}))
+    ctl = studies / "controllers"
+    ctl.mkdir()
+    (ctl / "findings.json").write_text(json.dumps({"statements": [
+        {"id": "pid_vs_mpc", "text": "PID loses by 12 %.", "numbers": {"pct": 12}}]}))
+    out = tmp_path / "out"
+    assert main(["findings", str(studies), "--out", str(out), "--copy-sources"]) == 0
+    res = json.loads((out / "findings.json").read_text())
+    st = {s["id"]: s for s in res["statements"]}
+    assert res["studies"] == 3  # the three experiments, as before
+    vs = st["robustness.heading.nom_vs_rob"]
+    assert vs["numbers"]["lower_in"] == 2 and vs["numbers"]["lower_conditions"] == ["linear",
+                                                                                    "nominal"]
+    assert vs["numbers"]["nom"]["noise"] == {**vs["numbers"]["nom"]["noise"], "median": 30.0,
+                                            "min": 20.0, "max": 40.0, "runs": 3}
+    assert st["robustness.heading.families_first"]["numbers"]["counts"] == {"rob_run000": 2}
+    assert st["robustness.heading.linear_first"]["numbers"]["controller"] == "nom_run000"
+    assert st["tuners.heading/linear.100"]["numbers"] == {"lowest_median": "pso",
+                                                          "median_best": 2.0, "differs": ["pso"]}
+    assert st["controllers.pid_vs_mpc"]["text"] == "PID loses by 12 %."
+    assert st["controllers.pid_vs_mpc"]["sources"] == [str(ctl / "findings.json")]
+    groups = list(csv.DictReader((out / "robustness_groups.csv").open()))
+    assert len(groups) == 8 and {g["group"] for g in groups} == {"nom", "rob"}
+    rows = list(csv.DictReader((out / "robustness.csv").open()))
+    base = next(r for r in rows if r["controller"] == "base")
+    assert float(base["linear_to_nominal_pct"]) == pytest.approx(50.0)
+    assert (out / "tuners.csv").exists()
+    # the sources' text reports are copied beside the findings
+    assert any(p.parent.name == "robustness" for p in (out / "sources").rglob("findings.md"))
+    # running it again does not read its own output as another study's findings
+    assert main(["findings", str(studies), str(out), "--out", str(out)]) == 0
+    again = json.loads((out / "findings.json").read_text())
+    assert len(again["statements"]) == len(res["statements"])
+
+
+def test_findings_figures_are_shrunk_below_100_kb(studies: Path, tmp_path: Path) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(14, 10))
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    rng = np.random.default_rng(0)
+    for _ in range(30):  # a noisy figure that is large as a full-colour PNG
+        ax.plot(rng.normal(size=2000).cumsum(), lw=0.5)
+    big = tmp_path / "big.png"
+    fig.savefig(big, dpi=200)
+    out = tmp_path / "out"
+    assert main(["findings", str(studies), "--out", str(out), "--figure",
+                 f"{big}=noisy.png"]) == 0
+    small = out / "figures" / "noisy.png"
+    assert small.stat().st_size < 100_000 < big.stat().st_size
+    assert main(["findings", str(studies), "--figure", str(tmp_path / "none.png")]) == 2

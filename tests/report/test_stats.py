@@ -482,3 +482,16 @@ def test_a12_interval_is_seeded_and_brackets_clear_effects() -> None:
     plo, phi = a12_interval(u, v, paired=True)
     assert 0.0 <= plo <= phi <= 1.0
     assert all(math.isnan(b) for b in a12_interval([], [1.0]))
+
+
+def test_best_at_evaluations_is_exact_with_improvements(step_runs: list[dict]) -> None:
+    """A run listing its improvements is read at exactly n evaluations, also mid-iteration;
+    one without them at its last iteration end (the conservative step function)."""
+    exact = dict(step_runs[0], improvements=[[3, 6.0], [12, 5.0], [24, 3.0], [41, 1.0]])
+    old, new = best_at_evaluations([step_runs[0], exact], 25)
+    assert (old["best_fitness"], old["nfev"], old["exact"]) == (5.0, 10, False)
+    assert (new["best_fitness"], new["nfev"], new["exact"]) == (3.0, 25, True)  # found at 24
+    assert best_at_evaluations([exact], 11)[0]["best_fitness"] == 6.0
+    assert best_at_evaluations([exact], 2)[0]["best_fitness"] == math.inf
+    nothing = dict(step_runs[0], improvements=[])  # no finite value at all
+    assert best_at_evaluations([nothing], 30)[0]["best_fitness"] == math.inf

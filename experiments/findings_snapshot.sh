@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# docs/findings/: the findings of the protocol's result folders, with copies of each study's text
+# reports and the key figures (< 100 KB each), in three parts whose statements count over their own
+# studies: protocol/ (heading_w1, heading_w2, depth_six: the paper's protocol), equal_evaluations/
+# (depth_six_equal_evals), robustness/ (robust_tuning and the robustness study). Run after
+#   bash experiments/full_protocol.sh            # heading_w1, heading_w2, depth_six, depth_six_equal_evals
+#   auv-mj run experiments/robust_tuning.yaml
+#   auv-mj robustness experiments/robustness.yaml
+# A missing folder is left out (each findings.md says which studies it read).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+R=${RESULTS:-results}
+OUT=${OUT:-docs/findings}
+
+part() {  # OUT_SUBFOLDER "CONFIG..." "FIGURE..."
+  local dirs=() figs=()
+  for d in $2; do [ -d "$R/$d" ] && dirs+=("$R/$d"); done
+  for f in $3; do [ -f "$R/$f" ] && figs+=(--figure "$R/$f"); done
+  [ ${#dirs[@]} -gt 0 ] || return 0
+  auv-mj findings "${dirs[@]}" --out "$OUT/$1" --copy-sources "${figs[@]}"
+}
+part protocol "heading_w1 heading_w2 depth_six" \
+  "heading_w1/mujoco_5/figures/responses.png depth_six/design_mujoco/figures/responses.png
+   depth_six/feasible_mujoco/figures/convergence_iterations.png"
+part equal_evaluations "depth_six_equal_evals" \
+  "depth_six_equal_evals/design_linear/figures/convergence_evaluations.png
+   depth_six_equal_evals/feasible_mujoco/figures/convergence_evaluations.png"
+part robustness "robust_tuning robustness" \
+  "robustness/figures/heading_boxes.png robustness/figures/depth_design_boxes.png"
