@@ -202,7 +202,8 @@ def test_every_run_of_a_result_folder_as_one_group(tmp_path):
         load_study_config(write(tmp_path, text.replace("runs: all", "runs: some")))
     # the robustness of the shipped study compares both robust_tuning arms run by run
     shipped = (ROOT / "experiments" / "robustness.yaml").read_text()
-    assert shipped.count("results/robust_tuning/") == 2 and shipped.count("runs: all}") == 2
+    assert shipped.count("results: results/robust_tuning/") == 2
+    assert shipped.count("runs: all}") == 2
 
 
 @pytest.mark.parametrize("edit, message", [
