@@ -27,3 +27,31 @@ part equal_evaluations "depth_six_equal_evals" \
    depth_six_equal_evals/feasible_mujoco/figures/convergence_evaluations.png"
 part robustness "robust_tuning robustness" \
   "robustness/figures/heading_boxes.png robustness/figures/depth_design_boxes.png"
+
+# The header: what made the snapshot, where and when (RUNS_COMMIT: the commit the result folders
+# were run with, if not this one; RUN_COMMANDS: a file listing the commands that ran them).
+cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
+{
+  echo "# Findings snapshot"
+  echo
+  echo "Generated $(date -u +%Y-%m-%d) by \`bash experiments/findings_snapshot.sh\` at commit"
+  echo "$(git rev-parse --short HEAD) on $(nproc) cores ($cpu), from the result folders under \`$R/\`"
+  echo "(run at commit ${RUNS_COMMIT:-$(git rev-parse --short HEAD)}). Every number of the README's findings sections is copied"
+  echo "from the files below (\`tests/test_readme_findings.py\` checks it)."
+  echo
+  echo "- [protocol/findings.md](protocol/findings.md): the paper's protocol (heading_w1, heading_w2, depth_six)"
+  echo "- [equal_evaluations/findings.md](equal_evaluations/findings.md): depth_six_equal_evals"
+  echo "- [robustness/findings.md](robustness/findings.md): robust_tuning (and the robustness study, when run)"
+  echo "- \`*/sources/\`: each study's claims.md and tables as its report wrote them; \`*/figures/\`: key figures"
+  echo
+  echo "Commands that made the result folders:"
+  echo
+  echo '```'
+  if [ -n "${RUN_COMMANDS:-}" ]; then cat "$RUN_COMMANDS"; else
+    echo "bash experiments/full_protocol.sh"
+    echo "auv-mj run experiments/robust_tuning.yaml"
+    echo "auv-mj robustness experiments/robustness.yaml"
+  fi
+  echo "bash experiments/findings_snapshot.sh"
+  echo '```'
+} > "$OUT/README.md"
