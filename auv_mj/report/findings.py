@@ -101,7 +101,8 @@ def collect(dirs: Sequence[str | Path]) -> Sources:
     from auv_mj.study.folder import folder_kind
 
     out = Sources()
-    seen: set[Path] = set()
+    seen: set[Path] = set()  # folders visited
+    read: set[Path] = set()  # experiment folders read
 
     def visit(d: Path, depth: int) -> None:
         if d.resolve() in seen or not d.is_dir():
@@ -126,9 +127,9 @@ def collect(dirs: Sequence[str | Path]) -> Sources:
         except InputError:
             exps = []
         for sub in exps:
-            if sub.resolve() in seen:
+            if sub.resolve() in read:
                 continue
-            seen.add(sub.resolve())
+            read.add(sub.resolve())
             path = sub / "summary.json"
             if not path.exists():
                 raise InputError(f"{sub}: no summary.json (run `auv-mj report {sub}` first)")
