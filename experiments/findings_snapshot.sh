@@ -2,11 +2,11 @@
 # docs/findings/: the findings of the protocol's result folders, with copies of each study's text
 # reports and the key figures (< 100 KB each), in three parts whose statements count over their own
 # studies: protocol/ (heading_w1, heading_w2, depth_six: the paper's protocol), equal_evaluations/
-# (depth_six_equal_evals), robustness/ (robust_tuning, robust_tuning_check and the robustness
+# (depth_six_equal_evals), robustness/ (robust_tuning, robustness_robust_tuning and the robustness
 # study). Run after
 #   bash experiments/full_protocol.sh            # heading_w1, heading_w2, depth_six, depth_six_equal_evals
 #   auv-mj run experiments/robust_tuning.yaml
-#   auv-mj robustness experiments/robust_tuning_check.yaml
+#   auv-mj robustness experiments/robustness_robust_tuning.yaml
 #   auv-mj robustness experiments/robustness.yaml
 # A missing folder is left out (each findings.md says which studies it read).
 set -euo pipefail
@@ -27,8 +27,8 @@ part protocol "heading_w1 heading_w2 depth_six" \
 part equal_evaluations "depth_six_equal_evals" \
   "depth_six_equal_evals/design_linear/figures/convergence_evaluations.png
    depth_six_equal_evals/feasible_mujoco/figures/convergence_evaluations.png"
-part robustness "robust_tuning robust_tuning_check robustness" \
-  "robust_tuning_check/figures/heading_boxes.png robustness/figures/heading_boxes.png
+part robustness "robust_tuning robustness_robust_tuning robustness" \
+  "robustness_robust_tuning/figures/heading_boxes.png robustness/figures/heading_boxes.png
    robustness/figures/depth_design_boxes.png"
 
 # The header: what made the snapshot, where and when (RUNS_COMMIT: the commit the result folders
@@ -44,7 +44,7 @@ cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
   echo
   echo "- [protocol/findings.md](protocol/findings.md): the paper's protocol (heading_w1, heading_w2, depth_six)"
   echo "- [equal_evaluations/findings.md](equal_evaluations/findings.md): depth_six_equal_evals"
-  echo "- [robustness/findings.md](robustness/findings.md): robust_tuning, robust_tuning_check (and the robustness study, when run)"
+  echo "- [robustness/findings.md](robustness/findings.md): robust_tuning, robustness_robust_tuning (and the robustness study, when run)"
   echo "- \`*/sources/\`: each study's claims.md and tables as its report wrote them; \`*/figures/\`: key figures"
   echo
   echo "Commands that made the result folders:"
@@ -53,7 +53,7 @@ cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
   if [ -n "${RUN_COMMANDS:-}" ]; then cat "$RUN_COMMANDS"; else
     echo "bash experiments/full_protocol.sh"
     echo "auv-mj run experiments/robust_tuning.yaml"
-    echo "auv-mj robustness experiments/robust_tuning_check.yaml"
+    echo "auv-mj robustness experiments/robustness_robust_tuning.yaml"
     echo "auv-mj robustness experiments/robustness.yaml"
   fi
   echo "bash experiments/findings_snapshot.sh"

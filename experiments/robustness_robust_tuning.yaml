@@ -4,10 +4,10 @@
 # sensor noise and the "realistic" mix; 25 plants per family. `auv-mj findings` reports each arm's
 # median over its runs of their median fitness, with the spread over runs (robustness_groups.csv).
 #   auv-mj run experiments/robust_tuning.yaml
-#   auv-mj robustness experiments/robust_tuning_check.yaml     # -> results/robust_tuning_check
+#   auv-mj robustness experiments/robustness_robust_tuning.yaml     # -> results/robustness_robust_tuning
 # (about 1600 closed-loop runs; a few minutes on 2 cores). robustness.yaml runs the same
 # controllers under all 12 families of 100 plants.
-name: robust_tuning_check
+name: robustness_robust_tuning
 description: >
   Heading step (W1) at 5 m/s on the MuJoCo vehicle: every run of nominally and of robustly tuned
   IBKA (robust_tuning.yaml) and the non-optimised MPC; the linear plant, the nominal vehicle and 6
