@@ -14,18 +14,32 @@ cd "$(dirname "$0")/.."
 R=${RESULTS:-results}
 OUT=${OUT:-docs/findings}
 
+finished() {  # a result folder whose reports are all written (no run still in progress)
+  [ -f "$1/summary.json" ] && return 0
+  local v n=0
+  for v in "$1"/*/; do
+    [ -f "$v/config.yaml" ] || continue
+    [ -f "$v/summary.json" ] || return 1
+    n=$((n + 1))
+  done
+  [ $n -gt 0 ]
+}
+
 part() {  # OUT_SUBFOLDER "CONFIG..." "FIGURE..."
   local dirs=() figs=()
-  for d in $2; do [ -d "$R/$d" ] && dirs+=("$R/$d"); done
+  for d in $2; do
+    if [ -d "$R/$d" ] && finished "$R/$d"; then dirs+=("$R/$d"); else echo "skipped: $R/$d" >&2; fi
+  done
   for f in $3; do [ -f "$R/$f" ] && figs+=(--figure "$R/$f"); done
   [ ${#dirs[@]} -gt 0 ] || return 0
   auv-mj findings "${dirs[@]}" --out "$OUT/$1" --copy-sources "${figs[@]}"
 }
 part protocol "heading_w1 heading_w2 depth_six" \
   "heading_w1/mujoco_5/figures/responses.png depth_six/design_mujoco/figures/responses.png
-   depth_six/feasible_mujoco/figures/convergence_iterations.png"
+   depth_six/paper_mujoco/figures/responses.png depth_six/feasible_mujoco/figures/convergence_iterations.png"
 part equal_evaluations "depth_six_equal_evals" \
-  "depth_six_equal_evals/design_linear/figures/convergence_evaluations.png
+  "depth_six_equal_evals/feasible_linear/figures/convergence_evaluations.png
+   depth_six_equal_evals/design_linear/figures/convergence_evaluations.png
    depth_six_equal_evals/feasible_mujoco/figures/convergence_evaluations.png"
 part robustness "robust_tuning robustness_robust_tuning robustness" \
   "robustness_robust_tuning/figures/heading_boxes.png robustness/figures/heading_boxes.png
@@ -42,9 +56,9 @@ cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
   echo "(run at commit ${RUNS_COMMIT:-$(git rev-parse --short HEAD)}). Every number of the README's findings sections is copied"
   echo "from the files below (\`tests/test_readme_findings.py\` checks it)."
   echo
-  echo "- [protocol/findings.md](protocol/findings.md): the paper's protocol (heading_w1, heading_w2, depth_six)"
-  echo "- [equal_evaluations/findings.md](equal_evaluations/findings.md): depth_six_equal_evals"
-  echo "- [robustness/findings.md](robustness/findings.md): robust_tuning, robustness_robust_tuning (and the robustness study, when run)"
+  [ -f "$OUT/protocol/findings.md" ] && echo "- [protocol/findings.md](protocol/findings.md): the paper's protocol (heading_w1, heading_w2, depth_six)"
+  [ -f "$OUT/equal_evaluations/findings.md" ] && echo "- [equal_evaluations/findings.md](equal_evaluations/findings.md): depth_six_equal_evals"
+  [ -f "$OUT/robustness/findings.md" ] && echo "- [robustness/findings.md](robustness/findings.md): robust_tuning, robustness_robust_tuning, robustness"
   echo "- \`*/sources/\`: each study's claims.md and tables as its report wrote them; \`*/figures/\`: key figures"
   echo
   echo "Commands that made the result folders:"

@@ -188,6 +188,8 @@ def study_rows(summaries: Sequence[tuple[Path, Mapping[str, Any]]]) -> list[dict
             "ibka_best_run_fitness_pct": (imp.get("best_run") or {}).get("fitness"),
             "ibka_median_run_IAE_pct": (imp.get("median_run") or {}).get("IAE"),
             "ibka_median_run_ITAE_pct": (imp.get("median_run") or {}).get("ITAE"),
+            "evaluations_per_run": " ".join(f"{a}={'/'.join(str(n) for n in v)}" for a, v in
+                                            (s.get("evaluations_per_run") or {}).items()),
             "equal_evaluations": s.get("equal_evaluations"),
             "equal_evaluations_exact": s.get("equal_evaluations_exact", False),
             "order_by_median_equal_evaluations": eq.get("order_by_median"),
@@ -332,7 +334,7 @@ EXPERIMENT_TABLES = (
       "claim1_best_run", "ibka_median_run_IAE_pct", "ibka_median_run_ITAE_pct", "claim1_median",
       "wall_time_s"]),
     ("At equal evaluations",
-     ["study", "equal_evaluations", "equal_evaluations_exact",
+     ["study", "evaluations_per_run", "equal_evaluations", "equal_evaluations_exact",
       "order_by_median_equal_evaluations", "p_holm_vs_ibka_equal_evaluations",
       "ibka_significantly_better_than_equal_evaluations",
       "ibka_significantly_worse_than_equal_evaluations"]),
