@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# docs/findings/: the findings of the protocol's result folders, with copies of each study's text
+# reports and the key figures (< 100 KB each), in three parts whose statements count over their own
+# studies: protocol/ (heading_w1, heading_w2, depth_six: the paper's protocol), equal_evaluations/
+# (depth_six_equal_evals), robustness/ (robust_tuning, robustness_robust_tuning and the robustness
+# study). Run after
+#   bash experiments/full_protocol.sh            # heading_w1, heading_w2, depth_six, depth_six_equal_evals
+#   auv-mj run experiments/robust_tuning.yaml
+#   auv-mj robustness experiments/robustness_robust_tuning.yaml
+#   auv-mj robustness experiments/robustness.yaml
+# A missing folder is left out (each findings.md says which studies it read).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+R=${RESULTS:-results}
+OUT=${OUT:-docs/findings}
+
+finished() {  # a result folder whose reports are all written (no run still in progress)
+  [ -f "$1/summary.json" ] && return 0
+  local v n=0
+  for v in "$1"/*/; do
+    [ -f "$v/config.yaml" ] || continue
+    [ -f "$v/summary.json" ] || return 1
+    n=$((n + 1))
+  done
+  [ $n -gt 0 ]
+}
+
+part() {  # OUT_SUBFOLDER "CONFIG..." "FIGURE..."
+  local dirs=() figs=()
+  for d in $2; do
+    if [ -d "$R/$d" ] && finished "$R/$d"; then dirs+=("$R/$d"); else echo "skipped: $R/$d" >&2; fi
+  done
+  for f in $3; do [ -f "$R/$f" ] && figs+=(--figure "$R/$f"); done
+  [ ${#dirs[@]} -gt 0 ] || return 0
+  auv-mj findings "${dirs[@]}" --out "$OUT/$1" --copy-sources "${figs[@]}"
+}
+part protocol "heading_w1 heading_w2 depth_six" \
+  "heading_w1/mujoco_5/figures/responses.png depth_six/design_mujoco/figures/responses.png
+   depth_six/paper_mujoco/figures/responses.png depth_six/feasible_mujoco/figures/convergence_iterations.png"
+part equal_evaluations "depth_six_equal_evals" \
+  "depth_six_equal_evals/feasible_linear/figures/convergence_evaluations.png
+   depth_six_equal_evals/design_linear/figures/convergence_evaluations.png
+   depth_six_equal_evals/feasible_mujoco/figures/convergence_evaluations.png"
+part robustness "robust_tuning robustness_robust_tuning robustness" \
+  "robustness_robust_tuning/figures/heading_boxes.png robustness/figures/heading_boxes.png
+   robustness/figures/depth_design_boxes.png"
+
+# The header: what made the snapshot, where and when (RUNS_COMMIT: the commit the result folders
+# were run with, if not this one; RUN_COMMANDS: a file listing the commands that ran them).
+cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
+{
+  echo "# Findings snapshot"
+  echo
+  echo "Generated $(date -u +%Y-%m-%d) by \`bash experiments/findings_snapshot.sh\` at commit"
+  echo "$(git rev-parse --short HEAD) on $(nproc) cores ($cpu), from the result folders under \`$R/\`"
+  echo "(run at commit ${RUNS_COMMIT:-$(git rev-parse --short HEAD)}). Every number of the README's findings sections is copied"
+  echo "from the files below (\`tests/test_readme_findings.py\` checks it)."
+  echo
+  [ -f "$OUT/protocol/findings.md" ] && echo "- [protocol/findings.md](protocol/findings.md): the paper's protocol (heading_w1, heading_w2, depth_six)"
+  [ -f "$OUT/equal_evaluations/findings.md" ] && echo "- [equal_evaluations/findings.md](equal_evaluations/findings.md): depth_six_equal_evals"
+  [ -f "$OUT/robustness/findings.md" ] && echo "- [robustness/findings.md](robustness/findings.md): robust_tuning, robustness_robust_tuning, robustness"
+  echo "- \`*/sources/\`: each study's claims.md and tables as its report wrote them; \`*/figures/\`: key figures"
+  echo
+  echo "Commands that made the result folders:"
+  echo
+  echo '```'
+  if [ -n "${RUN_COMMANDS:-}" ]; then cat "$RUN_COMMANDS"; else
+    echo "bash experiments/full_protocol.sh"
+    echo "auv-mj run experiments/robust_tuning.yaml"
+    echo "auv-mj robustness experiments/robustness_robust_tuning.yaml"
+    echo "auv-mj robustness experiments/robustness.yaml"
+  fi
+  echo "bash experiments/findings_snapshot.sh"
+  echo '```'
+} > "$OUT/README.md"
