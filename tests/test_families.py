@@ -279,7 +279,7 @@ def test_family_tuning_is_identical_across_backends(family, tmp_path):
 
     def records(root):
         return {p.relative_to(root).as_posix(): {k: v for k, v in json.loads(p.read_text()).items()
-                                                 if k not in ("wall_time_s", "optimizer_time_s")}
+                                                 if k not in ("wall_time_s", "optimizer_time_s", "timeline")}
                 for p in sorted((root / "runs").rglob("*.json"))}
 
     serial = records(run_experiment(cfg, tmp_path / "s", backend="serial", progress=False))

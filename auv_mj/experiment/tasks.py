@@ -62,7 +62,11 @@ def execute(task: RunTask, progress: ProgressFn | None = None) -> dict[str, Any]
     problem = TuningProblem.from_config(cfg)
     spec = cfg.algorithm(task.label)
 
+    timeline: list[list[float]] = []  # per completed iteration: [evaluations, wall s, optimiser s]
+
     def callback(intermediate) -> None:
+        timeline.append([int(intermediate.nfev), time.perf_counter() - t0,
+                         float(intermediate.timing.get("optimizer_s", 0.0))])
         if progress is not None:
             progress(task.key, int(intermediate.nfev))
 
@@ -72,13 +76,12 @@ def execute(task: RunTask, progress: ProgressFn | None = None) -> dict[str, Any]
                       callback=callback)
     best = controller_from_vector(cfg.scenario, result.x, cfg.controller.family)
     (episode,) = problem.episodes([best])  # the best controller's nominal episode, for its metrics
-    record = run_record(task, cfg, result, best, episode, problem.n_episodes,
-                        time.perf_counter() - t0)
-    return record
+    return run_record(task, cfg, result, best, episode, problem.n_episodes,
+                      time.perf_counter() - t0, timeline)
 
 
 def run_record(task: RunTask, cfg: ExperimentConfig, result, best, episode, n_episodes: int,
-               wall: float) -> dict[str, Any]:
+               wall: float, timeline: list[list[float]] | None = None) -> dict[str, Any]:
     """The JSON record of one finished run."""
     res = result.to_dict()
     return {
@@ -104,4 +107,7 @@ def run_record(task: RunTask, cfg: ExperimentConfig, result, best, episode, n_ep
         "history": res.get("history"),
         "wall_time_s": wall,
         "optimizer_time_s": res.get("timing", {}).get("optimizer_s"),  # ask/tell, excl. rollouts
+        # per completed iteration: [evaluations so far, wall s since the task started, optimiser
+        # s so far]; the tuners report reads the wall time at a smaller budget from it
+        "timeline": timeline or [],
     }

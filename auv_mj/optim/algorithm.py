@@ -113,6 +113,12 @@ class Algorithm(ABC):
     Options: ClassVar[type] = NoOptions
     PRESETS: ClassVar[Mapping[str, Mapping[str, Any]]] = {}
     min_pop_size: ClassVar[int] = 2
+    #: True when the candidates of evaluation k do not depend on the budget (no schedule built for
+    #: ``max_iter``): a run at a budget of b evaluations, b at the end of an iteration, is then the
+    #: first b evaluations of the same-seed run at any larger budget (tests/optim/
+    #: test_budget_independence.py checks it for every method). The tuners report reads such a
+    #: method's smaller budgets from the history of its run at the largest one.
+    budget_independent: ClassVar[bool] = False
 
     @classmethod
     def default_pop_size(cls, dim: int) -> int:

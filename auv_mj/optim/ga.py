@@ -100,6 +100,8 @@ def polynomial_mutation(
 class GA(Algorithm):
     """Real-coded GA; see the module docstring."""
 
+    budget_independent: ClassVar[bool] = True
+
     Options: ClassVar[type] = GAOptions
 
     def _run(self) -> Batch:

@@ -86,6 +86,8 @@ class GPOptions:
 class GP(Algorithm):
     """GP-EI Bayesian optimisation with kriging-believer batches; see the module docstring."""
 
+    budget_independent: ClassVar[bool] = True
+
     Options: ClassVar[type] = GPOptions
 
     # ---- coordinates: unit cube of the internal box, integers snapped --------------------------

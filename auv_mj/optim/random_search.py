@@ -6,12 +6,16 @@ coordinates the sampling is log-uniform). Evaluations: ``pop`` initially and ``p
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from auv_mj.optim.algorithm import ITERATION_END, Algorithm, Batch, register
 
 
 @register("random")
 class RandomSearch(Algorithm):
     """Uniform random sampling of the internal box, ``pop`` points per iteration."""
+
+    budget_independent: ClassVar[bool] = True
 
     def _run(self) -> Batch:
         F = yield self._initial_population()

@@ -52,6 +52,8 @@ class CMAESOptions:
 class CMAES(Algorithm):
     """CMA-ES via pycma's ask/tell interface; see the module docstring."""
 
+    budget_independent: ClassVar[bool] = True
+
     Options: ClassVar[type] = CMAESOptions
 
     @classmethod
@@ -161,6 +163,8 @@ _INITS: dict[str, Callable[[np.random.Generator, int, int], np.ndarray]] = {
 @register("de")
 class DE(Algorithm):
     """Differential evolution with scipy's defaults (deferred updating); see the module doc."""
+
+    budget_independent: ClassVar[bool] = True
 
     Options: ClassVar[type] = DEOptions
     min_pop_size: ClassVar[int] = 4

@@ -43,6 +43,8 @@ class TPEOptions:
 class TPE(Algorithm):
     """Optuna's TPESampler, ``pop`` trials per batch; see the module docstring."""
 
+    budget_independent: ClassVar[bool] = True
+
     Options: ClassVar[type] = TPEOptions
 
     def _distributions(self) -> dict[str, Any]:

@@ -12,8 +12,16 @@ Built by ``auv-mj report DIR`` when the experiment folders under DIR hold the sa
   signed-rank test (two-sided, ``scipy.stats.wilcoxon``), Holm-adjusted over the tuners of that
   study and budget.
 * ``figures/anytime.png``: median best-so-far against evaluations with an interquartile band,
-  as the gap to the study's best fitness, one panel per study and budget.
+  as the gap to the study's best fitness, one panel per study and budget; ``anytime_<b>.png``:
+  the studies at each of the two largest budgets b, small.
 * ``findings.md``: statements generated from these numbers. ``tuners.json``: all of it.
+
+Budget-independent methods (``Algorithm.budget_independent``: random search, TPE, GP, CMA-ES, DE,
+GA) need not be run at every budget: a run at b evaluations is exactly the first b evaluations of
+the same-seed run at a larger budget (tests/optim/test_budget_independence.py). When such a tuner
+has no runs of its own at a budget b of the study, its runs at the next larger budget are read at
+b (:func:`read_at_budget`: the history up to b, the best-so-far there, the wall and optimiser time
+up to b from the run's ``timeline``); the table names the budget they were read from.
 
 Conventions. Target ``p`` of a study = ``f* + p |f*|`` for p = 1 % and 5 %, where ``f*`` is the
 best fitness found in that study by any tuner at any budget. A run's evaluations to a target are
@@ -34,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from auv_mj.experiment.runner import run_budget
+from auv_mj.optim import METHODS
 from auv_mj.study.store import ResultStore, write_json_atomic, write_text_atomic
 from auv_mj.report.basics import as_fitness, group_by_algorithm, quantile
 from auv_mj.report.convergence import convergence_by_evaluations
@@ -60,12 +69,58 @@ def collect(dirs: Sequence[Path]) -> dict[str, dict[int, list[dict[str, Any]]]]:
         budget = run_budget(cfg, runs[0]["algorithm"]) if cfg.budget.evaluations is None else (
             cfg.budget.evaluations)
         out.setdefault(_study(cfg), {}).setdefault(int(budget), []).extend(runs)
+    for budgets in out.values():
+        add_read_budgets(budgets)
     return out
+
+
+def read_at_budget(run: Mapping[str, Any], budget: int) -> dict[str, Any] | None:
+    """The run of a budget-independent method read at ``budget`` evaluations (a smaller budget
+    than it ran at): its history up to ``budget``, the best-so-far there and the wall and
+    optimiser seconds up to it (``timeline``; None if the run has none). None if no complete
+    iteration ends at exactly ``budget`` evaluations (the partial batch is not in the history)."""
+    hist = [h for h in run["history"] if int(h["nfev_so_far"]) <= budget]
+    if not hist or int(hist[-1]["nfev_so_far"]) != budget or not hist[-1].get("complete", True):
+        return None
+    times = {int(n): (float(w), float(o)) for n, w, o in run.get("timeline") or []}
+    wall, opt = times.get(budget, (None, None))
+    keep = ("algorithm", "method", "run", "seed", "experiment")
+    return {**{k: run[k] for k in keep if k in run}, "nfev": budget, "history": hist,
+            "best_fitness": hist[-1]["best_so_far"], "wall_time_s": wall,
+            "optimizer_time_s": opt, "read_from_budget": int(run["nfev"])}
+
+
+def _budget_independent(runs: Sequence[Mapping[str, Any]]) -> bool:
+    methods = {r.get("method") for r in runs}
+    return all(m in METHODS and METHODS[m].budget_independent for m in methods)
+
+
+def add_read_budgets(budgets: dict[int, list[dict[str, Any]]]) -> None:
+    """Fill in, at each budget of a study, the budget-independent tuners that were run only at a
+    larger budget, read from their runs at the next larger one (see the module docstring)."""
+    for b in sorted(budgets):
+        present = {r["algorithm"] for r in budgets[b]}
+        for larger in sorted(x for x in budgets if x > b):
+            groups = group_by_algorithm([r for r in budgets[larger]
+                                         if r.get("read_from_budget") is None])
+            for alg, group in groups.items():
+                if alg in present or not _budget_independent(group):
+                    continue
+                read = [read_at_budget(r, b) for r in group]
+                if all(r is not None for r in read):
+                    budgets[b].extend(read)
+                    present.add(alg)
 
 
 def applies(studies: Mapping[str, Mapping[int, Any]]) -> bool:
     """True when some study was run at two or more budgets."""
     return any(len(b) > 1 for b in studies.values())
+
+
+def _seconds(group: Sequence[Mapping[str, Any]], key: str) -> np.ndarray:
+    """Per run the seconds under ``key``; NaN where a run has none (a read budget without a
+    timeline)."""
+    return np.array([math.nan if r.get(key) is None else float(r[key]) for r in group])
 
 
 def _evals_to(curve: Any, target: float) -> np.ndarray:
@@ -96,8 +151,10 @@ def analyse(studies: Mapping[str, Mapping[int, list[dict[str, Any]]]]) -> dict[s
             curves[budget] = convergence_by_evaluations(runs)
             groups = group_by_algorithm(runs)
             for alg, group in groups.items():
+                read_from = {r.get("read_from_budget") for r in group}
                 row: dict[str, Any] = {"study": study, "budget": budget, "algorithm": alg,
-                                       "runs": len(group)}
+                                       "runs": len(group),
+                                       "read_from": max((b for b in read_from if b), default=None)}
                 for key, t in targets.items():
                     ev = _evals_to(curves[budget][alg], t)
                     med, lo, hi = _iqr(ev)
@@ -105,11 +162,12 @@ def analyse(studies: Mapping[str, Mapping[int, list[dict[str, Any]]]]) -> dict[s
                     row[f"evals_{key}"] = (med, lo, hi)
                 best = as_fitness([r.get("best_fitness") for r in group])
                 row["median_best"] = float(quantile(best, 0.5))
-                wall = np.array([r.get("wall_time_s") or 0.0 for r in group], dtype=float)
-                opt = np.array([r.get("optimizer_time_s") or 0.0 for r in group], dtype=float)
+                wall = _seconds(group, "wall_time_s")
+                opt = _seconds(group, "optimizer_time_s")
                 row["median_wall_s"] = float(np.median(wall))
                 row["median_optimizer_s"] = float(np.median(opt))
-                row["optimizer_share"] = float(opt.sum() / wall.sum()) if wall.sum() > 0 else 0.0
+                row["optimizer_share"] = (float(opt.sum() / wall.sum()) if wall.sum() > 0 else
+                                          math.nan if np.isnan(wall.sum()) else 0.0)
                 rows.append(row)
             if REFERENCE in groups:
                 ref = {r["run"]: r.get("best_fitness") for r in groups[REFERENCE]}
@@ -142,6 +200,10 @@ def _num(v: float, digits: int = 3) -> str:
     return f"{v:.{digits}g}"
 
 
+def _share(v: float) -> str:
+    return "-" if math.isnan(v) else f"{v:.1%}"
+
+
 def _evals_text(t: tuple[float, float, float]) -> str:
     med, lo, hi = t
     if not math.isfinite(med):
@@ -150,18 +212,19 @@ def _evals_text(t: tuple[float, float, float]) -> str:
 
 
 def target_table(result: Mapping[str, Any]) -> tuple[list[str], list[list[Any]]]:
-    header = ["study", "budget", "tuner", "runs"]
+    header = ["study", "budget", "tuner", "runs", "read from budget"]
     for p in TARGETS:
         header += [f"reached {p:.0%}", f"evals to {p:.0%}: median (IQR)"]
     header += ["median best fitness", "median wall s", "median optimiser s", "optimiser share"]
     rows = []
     for s in result["studies"].values():
         for r in s["rows"]:
-            row = [r["study"], r["budget"], r["algorithm"], r["runs"]]
+            row = [r["study"], r["budget"], r["algorithm"], r["runs"],
+                   "-" if r.get("read_from") is None else r["read_from"]]
             for p in TARGETS:
                 row += [f"{r[f'reached_{p:g}']:.0%}", _evals_text(r[f"evals_{p:g}"])]
             row += [_num(r["median_best"], 5), _num(r["median_wall_s"]),
-                    _num(r["median_optimizer_s"]), f"{r['optimizer_share']:.1%}"]
+                    _num(r["median_optimizer_s"]), _share(r["optimizer_share"])]
             rows.append(row)
     return header, rows
 
@@ -175,44 +238,54 @@ def paired_table(result: Mapping[str, Any]) -> tuple[list[str], list[list[Any]]]
     return header, rows
 
 
-def plot_anytime(result: Mapping[str, Any], path: Path) -> Path:
-    """Median gap to the study's best (relative) against evaluations, IQR band; one panel per
-    study (rows) and budget (columns)."""
+def _anytime_panel(ax: Any, name: str, s: Mapping[str, Any], budget: int) -> None:
+    """Median gap to the study's best (relative) against evaluations with an IQR band."""
+    from auv_mj.report.figures import algorithm_color, algorithm_label
+
+    f_star = s["best_fitness"]
+    scale = abs(f_star) if math.isfinite(f_star) and f_star != 0 else 1.0
+    for alg, c in s["curves"][budget].items():
+        with np.errstate(invalid="ignore"):
+            gap = np.maximum((c.values - f_star) / scale, 1e-5)
+        q = quantile(gap, [0.25, 0.5, 0.75], axis=0)
+        col = algorithm_color(alg)
+        ax.step(c.x, q[1], where="post", color=col, label=algorithm_label(alg), lw=1.4)
+        ax.fill_between(c.x, q[0], q[2], step="post", color=col, alpha=0.12)
+    for p in TARGETS:
+        ax.axhline(p, color="k", lw=0.6, ls=":")
+    ax.set_yscale("log")
+    ax.set_title(f"{name}, budget {budget}", fontsize=9)
+    ax.set_xlabel("evaluations")
+    ax.set_ylabel("(best so far - f*) / |f*|")
+
+
+def plot_anytime(result: Mapping[str, Any], path: Path, budget: int | None = None,
+                 dpi: int = 110) -> Path:
+    """Median gap to the study's best (relative) against evaluations, IQR band. ``budget`` None:
+    one panel per study (rows) and budget (columns); else the studies at that budget, three
+    panels a row (the small figure of docs/findings/tuners/)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from auv_mj.report.figures import algorithm_color, algorithm_label
-
     studies = result["studies"]
-    ncol = max(len(s["curves"]) for s in studies.values())
-    fig, axes = plt.subplots(len(studies), ncol, figsize=(4.2 * ncol, 3.2 * len(studies)),
-                             squeeze=False)
-    for i, (name, s) in enumerate(studies.items()):
-        f_star = s["best_fitness"]
-        scale = abs(f_star) if math.isfinite(f_star) and f_star != 0 else 1.0
-        for j, (budget, curves) in enumerate(sorted(s["curves"].items())):
-            ax = axes[i][j]
-            for alg, c in curves.items():
-                with np.errstate(invalid="ignore"):
-                    gap = np.maximum((c.values - f_star) / scale, 1e-5)
-                q = quantile(gap, [0.25, 0.5, 0.75], axis=0)
-                col = algorithm_color(alg)
-                ax.step(c.x, q[1], where="post", color=col, label=algorithm_label(alg), lw=1.4)
-                ax.fill_between(c.x, q[0], q[2], step="post", color=col, alpha=0.12)
-            for p in TARGETS:
-                ax.axhline(p, color="k", lw=0.6, ls=":")
-            ax.set_yscale("log")
-            ax.set_title(f"{name}, budget {budget}", fontsize=9)
-            ax.set_xlabel("evaluations")
-            ax.set_ylabel("(best so far - f*) / |f*|")
-        for j in range(len(s["curves"]), ncol):
+    if budget is None:
+        cells = [[(name, s, b) for b in sorted(s["curves"])] for name, s in studies.items()]
+    else:
+        flat = [(name, s, budget) for name, s in studies.items() if budget in s["curves"]]
+        cells = [flat[i:i + 3] for i in range(0, len(flat), 3)]
+    nrow, ncol = max(len(cells), 1), max((len(c) for c in cells), default=1)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.2 * nrow), squeeze=False)
+    for i, row in enumerate(cells):
+        for j, (name, s, b) in enumerate(row):
+            _anytime_panel(axes[i][j], name, s, b)
+        for j in range(len(row), ncol):
             axes[i][j].axis("off")
     axes[0][0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
@@ -255,12 +328,32 @@ def findings(result: Mapping[str, Any], command: str) -> str:
             else:
                 lines.append(f"- Budget {budget}, best fitness paired with IBKA: no difference "
                              "with Holm-adjusted p < 0.05.")
-        top = max(s["rows"], key=lambda r: r["budget"])["budget"]
-        over = sorted((r for r in s["rows"] if r["budget"] == top),
-                      key=lambda r: -r["median_optimizer_s"])[:3]
-        lines.append(f"- Optimiser overhead at budget {top} (median per run, share of wall time): "
-                     + ", ".join(f"{r['algorithm']} {_num(r['median_optimizer_s'])} s "
-                                 f"({r['optimizer_share']:.1%})" for r in over) + ".")
+        budgets = sorted({r["budget"] for r in s["rows"]})
+        read: dict[tuple[int, int], list[str]] = {}
+        for r in s["rows"]:
+            if r.get("read_from") is not None:
+                read.setdefault((r["budget"], r["read_from"]), []).append(r["algorithm"])
+        if read:
+            lines.append("- Read from the history of the same runs at a larger budget "
+                         "(budget-independent tuners): " + "; ".join(
+                             f"at {b} from {f}: {', '.join(sorted(a))}"
+                             for (b, f), a in sorted(read.items())) + ".")
+        for b in budgets:
+            missing = sorted({r["algorithm"] for r in s["rows"]}
+                             - {r["algorithm"] for r in s["rows"] if r["budget"] == b})
+            if missing:
+                lines.append(f"- Not run at budget {b}: {', '.join(missing)}.")
+        largest = {}
+        for r in s["rows"]:  # each tuner at the largest budget it has numbers for
+            if r["algorithm"] not in largest or r["budget"] > largest[r["algorithm"]]["budget"]:
+                largest[r["algorithm"]] = r
+        over = sorted(largest.values(),
+                      key=lambda r: -np.nan_to_num(r["median_optimizer_s"], nan=-1.0))[:3]
+        lines.append("- Optimiser overhead, the largest (median per run at the tuner's largest "
+                     "budget, share of wall time): "
+                     + ", ".join(f"{r['algorithm']} {_num(r['median_optimizer_s'])} s at "
+                                 f"{r['budget']} ({_share(r['optimizer_share'])})" for r in over)
+                     + ".")
         lines.append("")
     return "\n".join(lines)
 
@@ -288,6 +381,8 @@ def tuners_report(root: str | Path, dirs: Sequence[Path]) -> dict[str, Any] | No
     write_table(out, "paired_vs_ibka", *paired_table(result),
                 "Best fitness at the budget, paired with IBKA (Wilcoxon signed-rank, Holm)")
     plot_anytime(result, out / "figures" / "anytime.png")
+    for b in sorted({b for s in result["studies"].values() for b in s["curves"]})[-2:]:
+        plot_anytime(result, out / "figures" / f"anytime_{b}.png", budget=b, dpi=60)
     write_text_atomic(out / "findings.md", findings(result, f"auv-mj report {root}"))
     write_json_atomic(out / "tuners.json", _summary(result))
     return result

@@ -28,6 +28,7 @@ def _records(root: Path) -> dict[str, dict]:
         rec = json.loads(path.read_text())
         rec.pop("wall_time_s")
         rec.pop("optimizer_time_s")
+        rec.pop("timeline")
         out[str(path.relative_to(root))] = rec
     return out
 

@@ -15,7 +15,7 @@ from scipy import stats as sps
 
 from auv_mj.cli import main
 from auv_mj.report.stats import signed_rank_test as paired_test
-from auv_mj.report.tuners import analyse
+from auv_mj.report.tuners import add_read_budgets, analyse, read_at_budget
 
 TINY = """\
 name: tiny_tuners
@@ -108,3 +108,66 @@ def test_tiny_tuners_study_end_to_end(tmp_path: Path) -> None:
     before = (t / "tuners.json").read_text()
     assert main(["report", str(out)]) == 0
     assert (t / "tuners.json").read_text() == before
+
+
+def test_read_at_budget_on_a_hand_made_run() -> None:
+    run = _run("random", 0, [(5, 120.0), (10, 104.0), (15, 101.0), (20, 100.0)])
+    run["method"] = "random"
+    run["timeline"] = [[5, 1.0, 0.1], [10, 2.0, 0.2], [15, 3.0, 0.3], [20, 4.0, 0.4]]
+    read = read_at_budget(run, 10)
+    assert read["best_fitness"] == 104.0 and read["nfev"] == 10 and len(read["history"]) == 2
+    assert (read["wall_time_s"], read["optimizer_time_s"], read["read_from_budget"]) == (2.0, 0.2,
+                                                                                         20)
+    assert read_at_budget(run, 12) is None  # no iteration ends at 12 evaluations
+    # a budget-dependent tuner (IBKA) is never read at another budget; random is
+    budgets = {10: [_run("ibka", 0, [(5, 120.0), (10, 104.0)])],
+               20: [dict(_run("ibka", 0, [(5, 110.0), (20, 100.0)]), method="ibka"), run]}
+    add_read_budgets(budgets)
+    assert sorted(r["algorithm"] for r in budgets[10]) == ["ibka", "random"]
+    assert budgets[10][1]["read_from_budget"] == 20
+
+
+READ = """\
+name: tiny_tuners
+scenario: {preset: heading_design, duration: 4}
+plant: {kind: linear}
+weights: W1
+search:
+  coords: log
+algorithms: [ibka, tpe, gp, random]
+budget: {pop_size: 4, evaluations: 16}
+runs: 3
+seed: 11
+outputs: {figures: false, rerun: false}
+variants:
+  h_12:
+    algorithms: [ibka]
+    budget: {pop_size: 4, evaluations: 12}
+  h_16: {}
+"""
+
+
+def test_reading_budget_independent_tuners_at_a_smaller_budget_changes_no_number(
+        tmp_path: Path) -> None:
+    """The design of experiments/tuners.yaml (budget-independent tuners run only at the largest
+    budget) gives the evaluations-to-target, best fitness and paired tests of running them at
+    every budget."""
+    tables = {}
+    for name, text in (("all", TINY), ("read", READ)):
+        cfg = tmp_path / f"{name}.yaml"
+        cfg.write_text(textwrap.dedent(text))
+        out = tmp_path / name
+        assert main(["run", str(cfg), "--out", str(out), "--backend", "serial",
+                     "--no-progress"]) == 0
+        (study,) = json.loads((out / "tuners" / "tuners.json").read_text())["studies"].values()
+        timing = ("median_wall_s", "median_optimizer_s", "optimizer_share", "read_from")
+        rows = {(r["budget"], r["algorithm"]): {k: v for k, v in r.items() if k not in timing}
+                for r in study["rows"]}
+        read_from = {(r["budget"], r["algorithm"]): r["read_from"] for r in study["rows"]}
+        tables[name] = (study["best_fitness"], rows, study["paired"], read_from)
+    assert tables["read"][:3] == tables["all"][:3]
+    assert len(tables["all"][1]) == 8
+    assert {k for k, v in tables["read"][3].items() if v is not None} == {
+        (12, "tpe"), (12, "gp"), (12, "random")}
+    assert all(tables["read"][3][12, a] == 16 for a in ("tpe", "gp", "random"))
+    assert "Read from the history" in (tmp_path / "read" / "tuners" / "findings.md").read_text()
