@@ -27,7 +27,7 @@ plant: {kind: linear}
 weights: W1
 search:
   coords: log
-algorithms: [ibka, bka, pso, cmaes, de, tpe, random]
+algorithms: [ibka, bka, pso, cmaes, de, random]
 budget: {pop_size: 10, evaluations: 640}
 runs: 20
 seed: 2025
@@ -43,13 +43,13 @@ variants:
     scenario: heading
     weights: W1
     plant: {kind: linear}
-    algorithms: [ibka, bka, pso, gp]
+    algorithms: [ibka, bka, pso, tpe, gp]
     budget: {pop_size: 10, evaluations: 300}
   heading_linear_640:
     scenario: heading
     weights: W1
     plant: {kind: linear}
-    algorithms: [ibka, bka, pso, cmaes, de, tpe, random]
+    algorithms: [ibka, bka, pso, cmaes, de, random]
     budget: {pop_size: 10, evaluations: 640}
   feasible_linear_100:
     scenario: depth_feasible
@@ -61,13 +61,13 @@ variants:
     scenario: depth_feasible
     weights: W3
     plant: {kind: linear}
-    algorithms: [ibka, bka, pso, gp]
+    algorithms: [ibka, bka, pso, tpe, gp]
     budget: {pop_size: 10, evaluations: 300}
   feasible_linear_640:
     scenario: depth_feasible
     weights: W3
     plant: {kind: linear}
-    algorithms: [ibka, bka, pso, cmaes, de, tpe, random]
+    algorithms: [ibka, bka, pso, cmaes, de, random]
     budget: {pop_size: 10, evaluations: 640}
   design_linear_100:
     scenario: depth_design
@@ -79,13 +79,13 @@ variants:
     scenario: depth_design
     weights: W3
     plant: {kind: linear}
-    algorithms: [ibka, bka, pso, gp]
+    algorithms: [ibka, bka, pso, tpe, gp]
     budget: {pop_size: 10, evaluations: 300}
   design_linear_640:
     scenario: depth_design
     weights: W3
     plant: {kind: linear}
-    algorithms: [ibka, bka, pso, cmaes, de, tpe, random]
+    algorithms: [ibka, bka, pso, cmaes, de, random]
     budget: {pop_size: 10, evaluations: 640}
   heading_mujoco_100:
     scenario: heading
@@ -98,14 +98,14 @@ variants:
     scenario: heading
     weights: W1
     plant: {kind: mujoco, rpm_limit: 4500}
-    algorithms: [ibka, bka, pso, gp]
+    algorithms: [ibka, bka, pso, tpe, gp]
     budget: {pop_size: 10, evaluations: 300}
     runs: 10
   heading_mujoco_640:
     scenario: heading
     weights: W1
     plant: {kind: mujoco, rpm_limit: 4500}
-    algorithms: [ibka, bka, pso, cmaes, de, tpe, random]
+    algorithms: [ibka, bka, pso, cmaes, de, random]
     budget: {pop_size: 10, evaluations: 640}
     runs: 10
   feasible_mujoco_100:
@@ -119,14 +119,14 @@ variants:
     scenario: depth_feasible
     weights: W3
     plant: {kind: mujoco, rpm_limit: 4500}
-    algorithms: [ibka, bka, pso, gp]
+    algorithms: [ibka, bka, pso, tpe, gp]
     budget: {pop_size: 10, evaluations: 300}
     runs: 10
   feasible_mujoco_640:
     scenario: depth_feasible
     weights: W3
     plant: {kind: mujoco, rpm_limit: 4500}
-    algorithms: [ibka, bka, pso, cmaes, de, tpe, random]
+    algorithms: [ibka, bka, pso, cmaes, de, random]
     budget: {pop_size: 10, evaluations: 640}
     runs: 10
   design_mujoco_100:
@@ -140,13 +140,13 @@ variants:
     scenario: depth_design
     weights: W3
     plant: {kind: mujoco}
-    algorithms: [ibka, bka, pso, gp]
+    algorithms: [ibka, bka, pso, tpe, gp]
     budget: {pop_size: 10, evaluations: 300}
     runs: 10
   design_mujoco_640:
     scenario: depth_design
     weights: W3
     plant: {kind: mujoco}
-    algorithms: [ibka, bka, pso, cmaes, de, tpe, random]
+    algorithms: [ibka, bka, pso, cmaes, de, random]
     budget: {pop_size: 10, evaluations: 640}
     runs: 10
