@@ -6,17 +6,21 @@
 # <study>_<plant>_<budget>. Every method asks batches of pop_size = 10; search in log coordinates
 # (the weights span 0.01-200); run i of every tuner has the same seed (paired).
 #
-# The design (so that the study fits in about an hour on 2 shared cores):
+# The design (to cut the study's cost: fewer rollouts and no Bayesian optimiser beyond 300):
 # - IBKA, BKA and PSO build their schedules (IBKA's lens factor, BKA's n, PSO's inertia ramp) for
 #   the budget, so they run at each budget: 100 + 300 + 640 evaluations per run index.
-# - CMA-ES, DE, TPE and random search are budget-independent (Algorithm.budget_independent: the run
-#   at 100 evaluations is the first 100 evaluations of the same-seed run at 640;
+# - CMA-ES, DE and random search are budget-independent (Algorithm.budget_independent: the run at
+#   100 evaluations is the first 100 evaluations of the same-seed run at 640;
 #   tests/optim/test_budget_independence.py). They run once, at 640, and `auv-mj report` reads them
 #   at 100 and 300 from their history (the tables' "read from budget" column).
-# - GP is budget-independent too, but its own time grows with the cube of the data (about NN s per
-#   run at 300, MM s at 640 on the linear plant): it is run to 300 evaluations, the budget Bayesian
-#   optimisation is meant for, read at 100 from there, and has no number at 640.
-# - Runs: 20 on the linear plant, 10 on the MuJoCo plant (MUJOCO_NOTE).
+# - TPE and GP are budget-independent too, but their own time grows with the data (measured on the
+#   linear heading study on 2 cores shared with about 10 other busy processes: GP 145 s per run at
+#   300, more than 4 minutes at 640 (the profiling run was stopped); TPE about 24 s at 300, 32 s at
+#   640, against 3-6 s for a whole IBKA, BKA or PSO run). They run to 300 evaluations, the budget
+#   Bayesian optimisation is meant for, are read at 100 from there, and have no number at 640.
+# - Runs: 20 on the linear plant, 10 on the MuJoCo plant (the design). The snapshot in
+#   docs/findings/tuners/ ran a smaller subset with --runs (its README says which): the machine
+#   was far busier than the design assumes. `--resume` with more --runs completes it.
 # `auv-mj report` adds the evaluations-to-target analysis (tuners/) because the variants of one
 # study differ only in the budget. Commands: README, "Choosing a tuner".
 name: tuners

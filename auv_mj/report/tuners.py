@@ -382,7 +382,7 @@ def tuners_report(root: str | Path, dirs: Sequence[Path]) -> dict[str, Any] | No
                 "Best fitness at the budget, paired with IBKA (Wilcoxon signed-rank, Holm)")
     plot_anytime(result, out / "figures" / "anytime.png")
     for b in sorted({b for s in result["studies"].values() for b in s["curves"]})[-2:]:
-        plot_anytime(result, out / "figures" / f"anytime_{b}.png", budget=b, dpi=60)
+        plot_anytime(result, out / "figures" / f"anytime_{b}.png", budget=b, dpi=90)
     write_text_atomic(out / "findings.md", findings(result, f"auv-mj report {root}"))
     write_json_atomic(out / "tuners.json", _summary(result))
     return result
