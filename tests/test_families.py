@@ -218,6 +218,57 @@ def test_offset_free_mpc_zero_steady_state_error_under_an_input_disturbance(plan
     assert abs(xp[out] - target) > 1e-3  # the plain MPC keeps an offset
 
 
+def test_offset_free_estimator_gain_is_the_iterated_kalman_limit():
+    """Independent: the Kalman covariance recursion of a random walk (weight w_d) observed with
+    unit noise, iterated to convergence; the error dynamics' eigenvalue 1 - L inside (0, 1)."""
+    from auv_mj.closedloop.offset_free import disturbance_filter_gain
+
+    for w_d in (1e-6, 1e-3, 0.1, 1.0):
+        p = w_d
+        for _ in range(200000):
+            p_new = p - p * p / (p + 1.0) + w_d
+            if abs(p_new - p) <= 1e-15 * p:
+                break
+            p = p_new
+        gain = disturbance_filter_gain(w_d)
+        assert gain == pytest.approx(p / (p + 1.0), rel=1e-9)
+        assert 0.0 < 1.0 - gain < 1.0
+
+
+@pytest.mark.parametrize("plane", ["steering", "diving"])
+def test_offset_free_mpc_without_disturbance_is_the_plain_mpc(plane):
+    """With the model exact and no disturbance the estimate stays 0 and the commands are the
+    plain MPC's: the offset-free MPC acts on the measured state (the old design's filtered state
+    left it on the nonlinear vehicle)."""
+    sc = preset("heading" if plane == "steering" else "depth_feasible")
+    plain, free = run_episodes(sc, [baseline_controller(sc), baseline_controller(sc, "offset_free_mpc")],
+                               mpc=MPCOptions().per_controller())
+    np.testing.assert_allclose(free.loops[plane].command, plain.loops[plane].command, rtol=0,
+                               atol=1e-9)
+
+
+@pytest.mark.parametrize("plane,out,target", [("steering", 2, math.radians(10.0)), ("diving", 3, 5.0)])
+def test_offset_free_mpc_zero_offset_under_a_state_disturbance(plane, out, target):
+    """A constant disturbance on every state of the linear model: the output settles on the
+    reference, the estimate on the disturbance, and (x, u) is a steady state of the disturbed
+    model (checked on the simulation, not on the target formula)."""
+    fam = get_family("offset_free_mpc")
+    m = mpc_model(plane, 1.8288, "analytic", 0.1)
+    c = fam.build(m, fam.make(plane, {**fam.baseline(plane), "w_d": 0.01}), MPCOptions(), plane)
+    c.reset(np.zeros(1))
+    rng = np.random.default_rng(5)
+    d = rng.normal(0.0, 2e-4, m.Ad.shape[0])
+    x = np.zeros(m.Ad.shape[0])
+    ref = np.zeros((c.horizon, len(x)))
+    ref[:, out] = target
+    for _ in range(4000):
+        u = c.solve(x, ref)[0]
+        x = m.Ad @ x + m.Bd[:, 0] * u + d
+    assert abs(x[out] - target) < 1e-6
+    np.testing.assert_allclose(c.d_hat, d, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(m.Ad @ x + m.Bd[:, 0] * u + d, x, rtol=0, atol=1e-8)
+
+
 def test_offset_free_mpc_round_trips_and_bad_parameters():
     sc = preset("combined")
     c = baseline_controller(sc, "offset_free_mpc")
@@ -244,6 +295,21 @@ def test_offset_free_mpc_rejects_a_cross_current_on_the_mujoco_plant():
         err.append(float(np.mean(np.abs(lp.output[sel] - lp.reference[sel]))))
     assert err[0] > 0.1  # deg: the plain MPC has no integral action
     assert err[1] < 0.02
+
+
+@pytest.mark.slow
+def test_offset_free_mpc_follows_the_depth_sine_on_the_nominal_mujoco_vehicle():
+    """The cause of the old design's divergence (its filtered pitch left the vehicle's): acting on
+    the measured state, it does not diverge and beats the plain MPC on the feasible depth sine."""
+    from auv_mj.vehicle.constants import NPS_AUV_II
+
+    sc = preset("depth_feasible")
+    plant = PlantOptions(kind="mujoco", rpm_limit=NPS_AUV_II.raised_rpm_limit(sc.speed))
+    plain, free = run_episodes(sc, [baseline_controller(sc),
+                                    baseline_controller(sc, "offset_free_mpc")], plant=plant)
+    assert not plain.diverged and not free.diverged
+    assert free.fitness < plain.fitness
+    assert np.abs(free.loops["diving"].states[:, 2]).max() < math.radians(60.0)
 
 
 def test_cli_evaluate_any_family_and_errors(cli):

@@ -1,34 +1,49 @@
 """The ``offset_free_mpc`` family: the paper's MPC on a disturbance-augmented model.
 
-Disturbance model: a constant **input** disturbance ``d`` (rad, fin-equivalent),
-``x_{k+1} = A x_k + B (u_k + d_k)``, ``d_{k+1} = d_k``. Why input and not output: the loop's output
-(heading psi, depth z) is the integral of another state, so ``A - I`` has a zero column there and an
-output disturbance on it fails the detectability rank condition
-``rank [[A - I, 0], [C, I]] = n + 1`` (Pannocchia & Rawlings 2003); an input disturbance is
-detectable (B != 0), and it is what a current or a trim error is: a constant force/moment on the
-vehicle, seen through the fin's channel.
+Disturbance model: a constant **state** disturbance ``d`` (one per state of the loop, SI units per
+sample), ``x_{k+1} = A x_k + B u_k + d_k``, ``d_{k+1} = d_k``, with every state measured (the loop
+feeds the controller all its states). One disturbance per measured output (``n_d = n_y = n``) is
+the condition for zero offset on a mismatched plant (Pannocchia & Rawlings 2003; Maeder, Borrelli &
+Morari 2009), and the pair is always detectable: ``rank [[A - I, I], [I, 0]] = 2n``. A constant
+fin-equivalent input disturbance ``d_u`` (a current, a trim error) is the special case
+``d = B d_u``.
 
-Estimator: a steady-state Kalman filter on the augmented model from the loop's output alone (one
-disturbance, one measured output: the number of disturbances equals the number of measured outputs,
-the condition for zero offset on a mismatched plant; fed all states, the filter's least-squares
-compromise left a 0.5 deg offset under a current on the MuJoCo plant), ``W = diag(1e-4 I_n, w_d)``
-(process), ``V = 1`` (measurement); ``w_d`` is the tunable disturbance weight (larger: faster,
-noisier estimate). The MPC solves from the filtered state. Target calculation: by linearity the steady
-state reaching the reference under ``d`` is ``x_s = x_ref + M d``, ``u_s = N d`` with
-``[[I - A, -B], [C, 0]] [M; N] = [B; 0]``; the MPC (the ``mpc`` family's, unchanged) solves for the
-deviation ``x - M d`` with the previewed reference and the command is ``clip(u_s + du_0)``.
-With ``d`` estimated exactly the output's steady-state error is zero (Maeder, Borrelli & Morari
-2009).
+Why not the design of before (a scalar input disturbance estimated together with the states by a
+Kalman filter from the loop's output alone, state weight 1e-4 against a unit measurement weight):
+it diverged in 22 of the 24 perturbed depth runs of ``experiments/controllers_quick.yaml`` and was
+the worst controller on the nominal MuJoCo depth sine (fitness 6.8e4 against the plain MPC's 5.3e3).
+The filter trusted the linear model over the measurement for w, q and theta, so on the nonlinear
+vehicle its pitch estimate left the true pitch by up to 57 deg during the 10 m depth sine, the
+disturbance estimate swung by +-14 deg of fin absorbing the model error, and the MPC acted on a
+state the vehicle was not in (pitch up to 74 deg, near the 80 deg divergence bound). Here the MPC acts on the measured state, as the
+plain MPC does, and only the disturbance is estimated; with ``d_hat = 0`` the command is the plain
+MPC's (pinned by ``tests/test_families.py``).
+
+Estimator: with the states measured, the one-step prediction residual
+``e_k = x_k - A x_{k-1} - B u_{k-1}`` observes ``d`` directly, and the steady-state Kalman filter of
+the random walk ``d`` (process weight ``w_d`` per component against a unit weight on the residual)
+is the first-order filter ``d_hat <- d_hat + L (e_k - d_hat)`` with
+``L = p / (p + 1)``, ``p = (w_d + sqrt(w_d^2 + 4 w_d)) / 2`` (the scalar Riccati equation
+``p^2 = w_d (p + 1)``). Its error dynamics have the eigenvalue ``1 - L`` in (0, 1) for every
+``w_d > 0``; ``w_d`` is the tunable weight (larger: faster, noisier estimate; the baseline 1e-3
+gives ``L = 0.031``, a 3.2 s time constant at Ts = 0.1 s).
+
+Target calculation: by linearity the steady state reaching the reference under ``d`` is
+``x_s = x_ref + M d``, ``u_s = N d`` with ``[[I - A, -B], [C, 0]] [M; N] = [I; 0]`` (``C`` picks
+the output, so ``C M = 0``). In the shifted coordinates ``x - M d``, ``u - N d`` the model is the
+nominal one, so the MPC (the ``mpc`` family's, unchanged) solves for the shifted state with the
+previewed reference and the command is ``clip(u_s + du_0, +-fin limit)`` (the MPC's own input
+bounds are not shifted by ``u_s``: an approximation while ``|u_s|`` is small against the limit).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 
 from auv_mj.closedloop.builtin_families import MPCFamily
 from auv_mj.closedloop.families import Parameter, register_family
@@ -37,41 +52,34 @@ from auv_mj.errors import InputError
 from auv_mj.linear import LinearModel
 from auv_mj.scenarios import PLANES
 
-#: Process-noise weight of the plant states in the disturbance estimator (relative to V = I).
-STATE_WEIGHT = 1e-4
+
+def disturbance_filter_gain(w_d: float) -> float:
+    """Steady-state Kalman gain ``L`` of a random walk (weight ``w_d``) observed with unit weight."""
+    p = 0.5 * (w_d + math.sqrt(w_d * w_d + 4.0 * w_d))
+    return p / (p + 1.0)
 
 
-def disturbance_filter_gain(ad: np.ndarray, bd: np.ndarray, w_d: float, output: int) -> np.ndarray:
-    """Steady-state Kalman gain (n+1,) of the input-disturbance model from the measured output."""
-    n = ad.shape[0]
-    a = np.block([[ad, bd], [np.zeros((1, n)), np.ones((1, 1))]])
-    c = np.zeros((1, n + 1))
-    c[0, output] = 1.0
-    w = np.diag([*([STATE_WEIGHT] * n), w_d])
-    p = scipy.linalg.solve_discrete_are(a.T, c.T, w, np.eye(1))
-    return (p @ c.T / (c @ p @ c.T + 1.0))[:, 0]
-
-
-def target_matrices(ad: np.ndarray, bd: np.ndarray, output: int) -> tuple[np.ndarray, float]:
-    """``(M, N)``: the steady-state shift of the states and of the input per unit disturbance."""
+def target_matrices(ad: np.ndarray, bd: np.ndarray, output: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(M, N)``: the steady-state shift of the states (n x n) and of the input (n,) per unit of
+    each state disturbance, the output's shift being zero."""
     n = ad.shape[0]
     c = np.zeros((1, n))
     c[0, output] = 1.0
     lhs = np.block([[np.eye(n) - ad, -bd], [c, np.zeros((1, 1))]])
-    sol = np.linalg.solve(lhs, np.concatenate([bd[:, 0], [0.0]]))
-    return sol[:n], float(sol[n])
+    sol = np.linalg.solve(lhs, np.vstack([np.eye(n), np.zeros((1, n))]))
+    return sol[:n], sol[n]
 
 
 class OffsetFreeMPC:
     """An :class:`~auv_mj.control.mpc.MPC` plus the disturbance estimator and target calculation."""
 
-    def __init__(self, mpc: Any, ad: np.ndarray, bd: np.ndarray, gain: np.ndarray,
-                 shift: np.ndarray, u_shift: float, limit: float, output: int) -> None:
-        self.mpc, self.ad, self.bd, self.gain, self.output = mpc, ad, bd[:, 0], gain, output
+    def __init__(self, mpc: Any, ad: np.ndarray, bd: np.ndarray, gain: float,
+                 shift: np.ndarray, u_shift: np.ndarray, limit: float) -> None:
+        self.mpc, self.ad, self.bd, self.gain = mpc, ad, bd[:, 0], gain
         self.shift, self.u_shift, self.limit = shift, u_shift, limit
         self.horizon = mpc.horizon
-        self.x_hat = np.zeros(ad.shape[0])
-        self.d_hat = 0.0
+        self.d_hat = np.zeros(ad.shape[0])
+        self._prediction: np.ndarray | None = None
 
     @property
     def n_solves(self) -> int:
@@ -83,20 +91,16 @@ class OffsetFreeMPC:
 
     def reset(self, u_prev: np.ndarray) -> None:
         self.mpc.reset(u_prev=u_prev)
-        self.x_hat = np.zeros(self.ad.shape[0])
-        self.d_hat = 0.0
-        self._started = False
+        self.d_hat = np.zeros(self.ad.shape[0])
+        self._prediction = None
 
     def solve(self, x: np.ndarray, ref: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        if not self._started:  # the first measurement initialises the state estimate
-            self.x_hat, self._started = x.copy(), True
-        corr = self.gain * (x[self.output] - self.x_hat[self.output])
-        self.x_hat = self.x_hat + corr[:-1]
-        self.d_hat = self.d_hat + float(corr[-1])
-        du = self.mpc.solve(self.x_hat - self.shift * self.d_hat, ref)
-        u = float(np.clip(self.u_shift * self.d_hat + du[0], -self.limit, self.limit))
-        self.x_hat = self.ad @ self.x_hat + self.bd * (u + self.d_hat)
+        if self._prediction is not None:  # the residual of the last sample's nominal prediction
+            self.d_hat = self.d_hat + self.gain * (x - self._prediction - self.d_hat)
+        du = self.mpc.solve(x - self.shift @ self.d_hat, ref)
+        u = float(np.clip(self.u_shift @ self.d_hat + du[0], -self.limit, self.limit))
+        self._prediction = self.ad @ x + self.bd * u
         return np.array([u])
 
 
@@ -135,11 +139,9 @@ class OffsetFreeMPCFamily(MPCFamily):
     def build(self, model: LinearModel, params: Any, options: Any, plane: str) -> OffsetFreeMPC:
         mpc = super().build(model, make_gains(plane, params.q, params.r, params.horizon), options,
                             plane)
-        out = PLANES[plane].output_index
-        shift, u_shift = target_matrices(model.Ad, model.Bd, out)
-        return OffsetFreeMPC(mpc, model.Ad, model.Bd,
-                             disturbance_filter_gain(model.Ad, model.Bd, params.w_d, out), shift,
-                             u_shift, options.fin_limit_rad, out)
+        shift, u_shift = target_matrices(model.Ad, model.Bd, PLANES[plane].output_index)
+        return OffsetFreeMPC(mpc, model.Ad, model.Bd, disturbance_filter_gain(params.w_d), shift,
+                             u_shift, options.fin_limit_rad)
 
 
 @dataclasses.dataclass(frozen=True)
