@@ -189,7 +189,8 @@ def _controller_from_args(args: argparse.Namespace, scenario):
 
     from auv_mj.cli_controller import family_controller_from_args
 
-    if args.controller != "mpc" or any(getattr(args, k) for k in ("kp", "ki", "kd", "kz", "wd")):
+    if args.controller != "mpc" or any(getattr(args, k) for k in ("kp", "ki", "kd", "kz", "wd")) \
+            or args.policy is not None or args.preview is not None:
         return family_controller_from_args(args, scenario)
     planes = scenario.planes
     nx = [len(PLANES[p].states) for p in planes]

@@ -4,7 +4,8 @@
 loop), ``--wd`` (offset_free_mpc) and ``--kp --ki --kd --kz`` (1 value for every loop that has the parameter, or one per such
 loop) set the parameters of that name; unset parameters keep the family's baseline. A flag whose
 parameter the family does not have is an :class:`InputError` (exit 2). ``--current VN,VE,VD`` (m/s,
-NED) is a constant current on the MuJoCo plant.
+NED) is a constant current on the MuJoCo plant. ``--policy package.module:callable`` and
+``--preview N`` are the ``policy`` family's (:mod:`auv_mj.closedloop.policy`).
 """
 
 from __future__ import annotations
@@ -27,13 +28,17 @@ FLAG_NAMES = {"r": "--r", "horizon": "--np", "kp": "--kp", "ki": "--ki", "kd": "
 def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     """``--controller``, the PID gains and ``--current`` ``--wd`` (``--q --r --np``: the MPC's flags)."""
     p.add_argument("--controller", default="mpc",
-                   help="controller family: mpc, lqr, pid, or package.module:Class "
+                   help="controller family: mpc, offset_free_mpc, lqr, pid, policy, or package.module:Class "
                         "(default mpc)")
     for flag, what in (("--kp", "proportional"), ("--ki", "integral"), ("--kd", "derivative")):
         p.add_argument(flag, default=None, help=f"pid: {what} gain, 1 value or 1 per loop")
     p.add_argument("--kz", default=None, help="pid: depth -> pitch command gain (rad/m)")
     p.add_argument("--wd", default=None,
                    help="offset_free_mpc: disturbance estimator weight w_d, 1 value or 1 per loop")
+    p.add_argument("--policy", default=None,
+                   help="policy: the callable observation -> action, package.module:callable")
+    p.add_argument("--preview", default=None, type=int,
+                   help="policy: samples of reference preview in its observation (default 10)")
     p.add_argument("--current", default=None,
                    help="constant current VN,VE,VD (m/s, NED) on the MuJoCo plant")
 
@@ -87,5 +92,13 @@ def family_controller_from_args(args: argparse.Namespace, scenario: Scenario) ->
                              f"got {len(v)}")
         for i, p in enumerate(planes):
             values[p][pname] = v[0] if len(v) == 1 else v[i]
+    for attr, key in (("policy", "policy"), ("preview", "preview")):
+        value = getattr(args, attr, None)
+        if value is None:
+            continue
+        if not all(key in values[p] for p in scenario.planes):
+            raise InputError(f"--{attr}: the {fam.name} family takes no {key}")
+        for p in scenario.planes:
+            values[p][key] = value
     return Controller({p: fam.make(p, values[p], where=f"--controller {fam.name} ({p})")
                        for p in scenario.planes}, fam.name)

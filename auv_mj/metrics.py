@@ -34,6 +34,7 @@ __all__ = [
     "METRIC_NAMES",
     "WEIGHTS",
     "Metrics",
+    "RunningFitness",
     "Weights",
     "compute_metrics",
     "fitness",
@@ -263,3 +264,49 @@ def fitness(
             return math.inf
         total += weight * value
     return total
+
+
+class RunningFitness:
+    """The fitness of ``n`` runs sample by sample: :meth:`update` returns each sample's contribution.
+
+    For samples ``k = 0, 1, ..`` (time ``t_k`` in s, reference and output in output units, input
+    in deg, each shape ``(n,)``) the contribution is ``w2 |e_k| Ts + w3 t_k |e_k| Ts``, plus
+    ``w4 |u_k - u_{k-1}|`` for ``k >= 1``, plus ``w1`` times the growth of the running overshoot
+    (step runs, as :func:`overshoot` with ``y_0`` the first sample's output), so the contributions
+    of the samples ``0..N-1`` add up to :func:`fitness` of :func:`compute_metrics` on them (to
+    rounding). A zero weight drops its term (so a non-finite metric it would weight stays out).
+    """
+
+    def __init__(self, weights: Weights | str | Sequence[float], ts: float, n: int, *,
+                 step: bool, y_ss: float | None = None) -> None:
+        if step and (y_ss is None or not math.isfinite(y_ss)):
+            raise ValueError(f"a step run needs a finite final value y_ss, got {y_ss}")
+        self.weights = parse_weights(weights)
+        self.ts, self.n, self.step, self.y_ss = float(ts), int(n), bool(step), y_ss
+        self._u_prev: np.ndarray | None = None
+        self._direction = np.ones(n)
+        self._scale = np.ones(n)
+        self._ov = np.zeros(n)
+
+    def update(self, t: float, y_ref: np.ndarray, y: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The contribution ``(n,)`` of the next sample (see the class docstring)."""
+        w = self.weights
+        y, u = np.asarray(y, dtype=float), np.asarray(u, dtype=float)
+        e = np.abs(np.asarray(y_ref, dtype=float) - y)
+        inc = np.zeros(self.n)
+        if w.iae:
+            inc += w.iae * e * self.ts
+        if w.itae:
+            inc += w.itae * t * e * self.ts
+        if w.iavu and self._u_prev is not None:
+            inc += w.iavu * np.abs(u - self._u_prev)
+        if self.step and w.ov:
+            y_ss = float(self.y_ss)  # type: ignore[arg-type]
+            if self._u_prev is None:  # the first sample fixes the step's direction and scale
+                self._direction = np.where(y_ss >= y, 1.0, -1.0)
+                self._scale = np.abs(y_ss - y) if y_ss == 0 else np.full(self.n, abs(y_ss))
+            ov = np.maximum(self._ov, self._direction * (y - y_ss) / self._scale * 100.0)
+            inc += w.ov * (ov - self._ov)
+            self._ov = ov
+        self._u_prev = u.copy()
+        return inc

@@ -195,6 +195,9 @@ def test_controller_section_errors(tmp_path):
     path.write_text(TINY + "controller: {family: nope}\n")
     with pytest.raises(InputError, match="unknown controller family"):
         load_config(path)
+    path.write_text(TINY + "controller: {family: policy}\n")
+    with pytest.raises(InputError, match="no tunable parameters"):
+        load_config(path)
 
 
 @pytest.mark.parametrize("plane,out,target", [("steering", 2, math.radians(10.0)), ("diving", 3, 5.0)])

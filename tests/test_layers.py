@@ -18,6 +18,7 @@ RANKS = {
     "scenarios": 5, "metrics": 5,
     "closedloop": 6,
     "perturbations": 7,
+    "gym": 7,  # Gymnasium environments over the closed loop
     "study": 7,  # the pipeline every study runs on: config sections, backends, store, folder lock
     "optim": 1,  # independent of the vehicle: it sees only a function and bounds
     "experiment": 8,

@@ -180,3 +180,22 @@ def test_parse_weights_errors(spec, message):
 def test_fitness_mapping_needs_all_metrics():
     with pytest.raises(ValueError, match="lacks"):
         fitness({"OV": 1.0, "IAE": 1.0}, "W1")
+
+
+@pytest.mark.parametrize("weights,step,y_ss", [("W1", True, 10.0), ("W3", False, None),
+                                               ("1,2,3,4", True, -5.0), ("W2", True, 0.0)])
+def test_running_fitness_adds_up_to_the_fitness(weights, step, y_ss):
+    """The per-sample contributions of n runs sum to each run's fitness of compute_metrics."""
+    from auv_mj.metrics import RunningFitness
+
+    rng = np.random.default_rng(3)
+    n, k, ts = 4, 200, 0.1
+    t = np.arange(k) * ts
+    ref = np.where(t > 0.5, 10.0, 0.0)[:, None] * np.ones(n) if step else np.sin(t)[:, None] * np.ones(n)
+    y = np.cumsum(rng.normal(0.0, 0.3, (k, n)), axis=0) + (ref if y_ss != 0.0 else 1.0)
+    u = rng.normal(0.0, 5.0, (k, n))
+    run = RunningFitness(weights, ts, n, step=step, y_ss=y_ss)
+    total = sum(run.update(t[j], ref[j], y[j], u[j]) for j in range(k))
+    for i in range(n):
+        m = compute_metrics(t, ref[:, i], y[:, i], u[:, i], ts, step=step, y_ss=y_ss)
+        assert total[i] == pytest.approx(fitness(m, weights), rel=1e-12)

@@ -148,7 +148,7 @@ def run_episodes(scenario: Scenario, controllers: Sequence[Controller], *,
     mpcs = [{p: _build(c, models[p], mpc, p) for p in scenario.planes} for c in controllers]
     # the compiled batch is the mpc family's population form; any other family: one call each
     compiled = mpc.compiled and all(c.family == "mpc" for c in controllers)
-    adapter = _adapter(scenario, plant, n, vehicles)
+    adapter = plant_adapter(scenario, plant, n, vehicles)
     try:
         traces = _simulate(scenario, mpcs, adapter, plant, compiled=compiled)
     finally:
@@ -162,8 +162,9 @@ def run_episode(scenario: Scenario, controller: Controller | None = None, **kwar
     return run_episodes(scenario, [controller or baseline_controller(scenario)], **kwargs)[0]
 
 
-def _adapter(scenario: Scenario, plant: PlantOptions, n: int,
-             vehicles: Sequence[VehicleParams] | None) -> LinearAdapter | MujocoAdapter:
+def plant_adapter(scenario: Scenario, plant: PlantOptions, n: int,
+                  vehicles: Sequence[VehicleParams] | None) -> LinearAdapter | MujocoAdapter:
+    """The adapter of ``n`` copies of ``plant`` for ``scenario`` (``vehicles``: one each, MuJoCo)."""
     if plant.kind == "linear":
         models = {p: mpc_model(p, float(scenario.speed), "analytic", scenario.ts, plant.asset)
                   for p in scenario.planes}
@@ -208,7 +209,7 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
     reason = [""] * n
     active = np.ones(n, dtype=bool)
     delay = plant.input_delay_steps
-    noise = _noise(plant, planes, nx, n)
+    noise = feedback_noise_sampler(plant, planes, nx, n)
 
     # compiled: one MPCBatch per loop steps the whole population (auv_mj.control.batch)
     batches = {p: MPCBatch([ctrl[p] for ctrl in mpcs]) for p in planes} if compiled else None
@@ -275,7 +276,9 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
     return _Traces(states, command, applied, pose, acts, completed, reason)
 
 
-def _noise(plant: PlantOptions, planes: tuple[str, ...], nx: Mapping[str, int], n: int):
+def feedback_noise_sampler(plant: PlantOptions, planes: tuple[str, ...], nx: Mapping[str, int], n: int):
+    """None without feedback noise, else ``draw(plane)``: the next sample's noise ``(n, nx)`` of
+    the loop (one draw from ``plant.noise_seed``'s generator, shared by the ``n`` runs)."""
     if not plant.feedback_noise:
         return None
     std = {}

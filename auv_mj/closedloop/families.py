@@ -174,7 +174,7 @@ def get_family(name: str) -> ControllerFamily:
 
 def _load_builtin() -> None:
     """Import the built-in families' modules (importing registers them; cached after the first)."""
-    from auv_mj.closedloop import builtin_families, offset_free  # noqa: F401
+    from auv_mj.closedloop import builtin_families, offset_free, policy  # noqa: F401
 
 
 def loop_dim(plane: str) -> int:

@@ -129,6 +129,9 @@ def controller_section(value: Any, at: At, scenario: Scenario) -> ControllerSpec
         if "bounds" in m or "coords" in m:
             raise at.error("the mpc family takes its bounds and coords from the search section")
         return ControllerSpec()
+    if not any(fam.parameters(plane) for plane in scenario.planes):
+        raise at.key(m, "family").error(f"the {fam.name} family has no tunable parameters "
+                                        f"(evaluate or stress-test it; there is nothing to tune)")
     coord = string(m.get("coords", "raw"), at.key(m, "coords"), COORDS)
     bounds = m.get("bounds") or {}
     ba = at.key(m, "bounds")
