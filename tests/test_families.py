@@ -130,6 +130,57 @@ def test_pid_anti_windup_holds_the_integrator_when_saturated():
     assert c.integral > 0.0
 
 
+def _pid_closed_loop(plane, speed, gains, scale=1.0, matrix=False):
+    """Independent: the unsaturated PID loop on the ZOH model as one linear map of (x, I); its
+    spectral radius (or the map)."""
+    m = mpc_model(plane, speed, "analytic", 0.1)
+    a, b, ts, n = m.Ad, m.Bd[:, 0], 0.1, m.Ad.shape[0]
+    angle, rate = 2, 1  # psi or theta; r or q
+    step = np.zeros(n)
+    for _ in range(20):  # the fin's sign on the angle
+        step = a @ step + b
+    s = 1.0 if step[angle] >= 0 else -1.0
+    kp, ki, kd = (scale * gains[k] for k in ("kp", "ki", "kd"))
+    ce = np.zeros(n)  # the error e = angle_ref - angle with reference 0 (depth: theta_ref = kz z)
+    ce[angle] = -1.0
+    if plane == "diving":
+        ce[3] += gains["kz"]  # the outer loop's gain is not scaled
+    cu = s * (kp + ki * ts) * ce  # u = s (kp e + ki (I + ts e) - kd rate)
+    cu[rate] -= s * kd
+    big = np.zeros((n + 1, n + 1))
+    big[:n, :n] = a + np.outer(b, cu)
+    big[:n, n] = s * ki * b
+    big[n, :n] = ts * ce
+    big[n, n] = 1.0
+    return big if matrix else float(max(abs(np.linalg.eigvals(big))))
+
+
+@pytest.mark.parametrize("plane", ["steering", "diving"])
+@pytest.mark.parametrize("speed", [1.8288, 5.0])
+def test_pid_baseline_is_stable_with_a_gain_margin(plane, speed):
+    gains = get_family("pid").baseline(plane)
+    assert _pid_closed_loop(plane, speed, gains) < 1.0
+    assert _pid_closed_loop(plane, speed, gains, scale=4.0) < 1.0
+
+
+@pytest.mark.parametrize("plane", ["steering", "diving"])
+def test_pid_closed_loop_map_is_the_controller_on_the_linear_model(plane):
+    """The map above against PIDController itself: the same trajectory from a small offset."""
+    fam = get_family("pid")
+    m = mpc_model(plane, 5.0, "analytic", 0.1)
+    c = fam.build(m, fam.make(plane, fam.baseline(plane)), MPCOptions(), plane)
+    c.reset(np.zeros(1))
+    x = np.zeros(m.Ad.shape[0])
+    x[2] = math.radians(1.0)
+    z = np.concatenate([x, [0.0]])
+    big = _pid_closed_loop(plane, 5.0, fam.baseline(plane), matrix=True)
+    ref = np.zeros((1, len(x)))
+    for _ in range(300):
+        x = m.Ad @ x + m.Bd[:, 0] * c.solve(x, ref)[0]
+        z = big @ z
+    np.testing.assert_allclose(x, z[:-1], rtol=0, atol=1e-12)
+
+
 def test_pid_cascade_pitch_command_stays_in_its_limit():
     fam = get_family("pid")
     m = mpc_model("diving", 1.8288, "analytic", 0.1)
@@ -354,3 +405,6 @@ def test_family_tuning_is_identical_across_backends(family, tmp_path):
     serial = records(run_experiment(cfg, tmp_path / "s", backend="serial", progress=False))
     local = records(run_experiment(cfg, tmp_path / "l", backend="local", workers=2, progress=False))
     assert serial and serial == local
+    pytest.importorskip("distributed")
+    dask = records(run_experiment(cfg, tmp_path / "d", backend="dask", workers=2, progress=False))
+    assert dask == serial

@@ -189,6 +189,13 @@ class PIDFamily(ControllerFamily):
         "diving": [Parameter("kz", 0.0, 2.0), Parameter("kp", 0.0, 10.0),
                    Parameter("ki", 0.0, 2.0), Parameter("kd", 0.0, 10.0)],
     }
+    #: Baseline gains: round numbers set by hand from two rules, then checked on the loop models.
+    #: Heading: kp = 2 saturates the 20 deg rudder at a 10 deg error (the step's size), kd = 2 kp s
+    #: damps the yaw rate, ki = 0.05 /s only trims a steady bias. Depth: kz = 0.3 rad/m asks the
+    #: 15 deg pitch limit at 0.87 m of depth error, the pitch PID as the heading one with a 1 s
+    #: derivative. Checked (``tests/test_families.py``, the unsaturated loop on the ZOH linear
+    #: models, Ts = 0.1 s): stable at 1.8288 and at 5 m/s, and still stable with kp, ki, kd
+    #: scaled by 4 (heading at 5 m/s has the least margin).
     _BASELINE: Mapping[str, dict[str, float]] = {
         "steering": {"kp": 2.0, "ki": 0.05, "kd": 4.0},
         "diving": {"kz": 0.3, "kp": 2.0, "ki": 0.1, "kd": 1.0},

@@ -128,13 +128,18 @@ def experiment_claims(cfg: ExperimentConfig, summary: Mapping[str, Any]) -> dict
     """Both claims on one experiment's summary (:func:`auv_mj.report.experiment.summarize`)."""
     return {
         "experiment": cfg.name, "scenario": cfg.scenario.name, "plant": cfg.plant.kind,
-        "speed": cfg.scenario.speed, "study": study_key(cfg),
+        "speed": cfg.scenario.speed, "study": study_key(cfg), "family": cfg.controller.family,
         "improvement": improvement(cfg, summary, summary.get("run_metrics", {}).get("ibka", [])),
         "ranking_equal_iterations": ranking(summary, "equal_iterations"),
         "ranking_equal_evaluations": ranking(summary, "equal_evaluations_stats"),
         "equal_evaluations": summary.get("equal_evaluations"),
         "lens": (summary.get("diagnostics") or {}).get("ibka") or None,
     }
+
+
+def baseline_label(family: str | None) -> str:
+    """What the baseline of an experiment of controller ``family`` is called in the claims."""
+    return "non-optimised" if family in (None, "mpc") else f"{family} baseline"
 
 
 def _yes(v: bool | None) -> str:
@@ -166,8 +171,10 @@ def render_claims(claims: Sequence[Mapping[str, Any]]) -> str:
         lines.append("")
         imp = c.get("improvement")
         if imp:
-            paper = imp.get("paper") or {}
-            lines.append("| IBKA vs non-optimised | IAE | ITAE | fitness | claim 1 |")
+            # the paper's percentages are the MPC's: beside another family's they compare nothing
+            paper = (imp.get("paper") or {}) if c.get("family") in (None, "mpc") else {}
+            lines.append(f"| IBKA vs {baseline_label(c.get('family'))} | IAE | ITAE | fitness | "
+                         f"claim 1 |")
             lines.append("|---|---|---|---|---|")
             if paper:
                 lines.append(f"| paper (best of 20 runs) | {_p(paper.get('IAE'))} | "

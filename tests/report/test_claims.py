@@ -125,3 +125,16 @@ def test_lens_counter_sums_over_runs(accepted: list[int]) -> None:
     assert claims["lens"] == {"lens_evaluations": 15, "lens_accepted": k}
     text = render_claims([claims])
     assert f"in {k} of 15 iterations ({100 * k / 15:.1f} %)" in text
+
+
+def test_another_familys_baseline_is_named_and_not_set_beside_the_papers_mpc() -> None:
+    """An experiment tuning the lqr family: its baseline is the lqr baseline, not the MPC's."""
+    metrics = [{"steering": {"IAE": 8.0, "ITAE": 10.0}}] * 3
+    baseline = {"fitness": 10.0, "metrics": {"steering": {"IAE": 10.0, "ITAE": 20.0}}}
+    runs = _runs("ibka", [6.0, 5.0, 8.0], metrics) + _runs("bka", [6.0, 5.0, 8.0])
+    mpc_text = render_claims([experiment_claims(_cfg(), _summary(runs, baseline))])
+    assert "| IBKA vs non-optimised |" in mpc_text and "paper (best of 20 runs)" in mpc_text
+    cfg = build_config(yaml.safe_load(CONFIG + "controller: {family: lqr}\n"), "synthetic.yaml")
+    text = render_claims([experiment_claims(cfg, _summary(runs, baseline))])
+    assert "| IBKA vs lqr baseline |" in text and "non-optimised" not in text.split("## ")[1]
+    assert "paper (best of 20 runs)" not in text
