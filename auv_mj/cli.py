@@ -93,7 +93,9 @@ def _default_vehicle():
 
 # ---- simulate --------------------------------------------------------------------------------------
 def _add_simulate(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--inputs", required=True, help="CSV with t,delta_r,delta_s,delta_bp,delta_bs,n_rpm")
+    p.add_argument("--inputs", required=True,
+                   help="CSV with t and the vehicle's inputs: t,delta_r,delta_s,delta_bp,delta_bs,n_rpm "
+                        "(npsauv2), t,delta_r,delta_s,n_rpm (remus100)")
     p.add_argument("--out", required=True, help="output CSV (one row per input row time)")
     _add_vehicle(p)
     p.add_argument("--u0", type=_finite, default=None,
@@ -101,23 +103,31 @@ def _add_simulate(p: argparse.ArgumentParser) -> None:
     p.add_argument("--z0", type=_finite, default=20.0, help="initial depth, m (20)")
     p.add_argument("--dt", type=_finite, default=None, help="largest physics step, s (0.05)")
     p.add_argument("--current", default="0,0,0", help="ocean current VN,VE,VD in m/s (0,0,0)")
-    p.add_argument("--rpm-limit", type=_finite, default=None, help="propeller limit, rpm (1500)")
+    p.add_argument("--rpm-limit", type=_finite, default=None,
+                   help="propeller limit, rpm (the vehicle's: 1500 for npsauv2, 1525 for remus100)")
 
 
 def _run_simulate(args: argparse.Namespace) -> int:
-    from auv_mj.openloop import read_inputs, simulate_open_loop, with_rpm_limit, write_states
+    from auv_mj.openloop import (
+        input_columns,
+        output_columns,
+        read_inputs,
+        simulate_open_loop,
+        with_rpm_limit,
+        write_states,
+    )
     from auv_mj.plant.mujoco_plant import DEFAULT_TIMESTEP
 
     vehicle = _vehicle(args)
     current = _floats(args.current, 3, "--current")
     params = with_rpm_limit(vehicle.params, args.rpm_limit)
     check_output_file(args.out, "--out", inputs=[args.inputs])
-    t, commands = read_inputs(args.inputs)
+    t, commands = read_inputs(args.inputs, input_columns(vehicle))
     states, warnings = simulate_open_loop(
         t, commands, u0=vehicle.design_speed if args.u0 is None else args.u0, z0=args.z0,
         current_ned=current, params=params, vehicle=vehicle,
         max_step=DEFAULT_TIMESTEP if args.dt is None else args.dt)
-    write_states(args.out, t, states)
+    write_states(args.out, t, states, output_columns(vehicle))
     if warnings:
         print(f"auv-mj: warning: the simulation diverged (MuJoCo warnings {warnings}); "
               f"{args.out} holds what was computed", file=sys.stderr)
@@ -264,7 +274,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
                          current_ned=current_from_args(args))
     ep = run_episode(scenario, controller, plant=plant, weights=weights)
     if args.out:
-        write_trajectory_csv(args.out, ep)
+        write_trajectory_csv(args.out, ep, vehicle)
     if args.rrd:
         from auv_mj.record import record_episodes
 

@@ -31,7 +31,7 @@ from auv_mj.errors import InputError
 from auv_mj.plant.mujoco_plant import MujocoPlant, trim_state
 from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
 from auv_mj.vehicle.frames import euler_rates
-from auv_mj.vehicle.loader import Vehicle
+from auv_mj.vehicle.loader import Vehicle, load
 
 STEERING_STATES = ("v", "r", "psi")
 DIVING_STATES = ("w", "q", "theta", "z")
@@ -121,9 +121,8 @@ def analytic_diving(params: VehicleParams, speed: float) -> tuple[np.ndarray, np
 
 # ---- numeric models: finite differences of the MuJoCo plant ---------------------------------------
 # For each plane: which entries of the full state (nu 0-5, eta 6-11) the reduced states are, which
-# actuator (index into the 5 activations) is the input.
+# the input is the vehicle's fin of that plane.
 _FULL_INDEX = {"steering": (1, 5, 11), "diving": (2, 4, 10, 8)}
-_INPUT_INDEX = {"steering": 0, "diving": 1}
 
 
 def _reduced_rates(plane: str, nu_dot: np.ndarray, nu: np.ndarray, eta: np.ndarray,
@@ -145,8 +144,9 @@ def numeric_model(plane: str, params: VehicleParams, speed: float, step: float =
     """
     idx = _FULL_INDEX[plane]
     n = len(idx)
+    fin = (load() if vehicle is None else vehicle).fins(plane)[0]
     p = dataclasses.replace(params, rpm_limit=params.raised_rpm_limit(speed))  # trim reachable
-    nu0, eta0, act0 = trim_state(p, speed, depth=20.0)
+    nu0, eta0, act0 = trim_state(p, speed, depth=20.0, vehicle=vehicle)
     full0 = np.concatenate([nu0, eta0])
     n_cases = 2 * (n + 1)
     full = np.tile(full0, (n_cases, 1))
@@ -157,7 +157,7 @@ def numeric_model(plane: str, params: VehicleParams, speed: float, step: float =
             if k < n:
                 full[row, idx[k]] += sign * step
             else:
-                acts[row, _INPUT_INDEX[plane]] += sign * step
+                acts[row, fin] += sign * step
     plant = MujocoPlant(p, n_cases, vehicle=vehicle)
     plant.reset(full[:, :6], full[:, 6:], acts)
     nu_dot = plant.accelerations()

@@ -1,8 +1,10 @@
 """Open-loop simulation of one vehicle from a table of commands (``auv-mj simulate``).
 
-Input table columns :data:`INPUT_COLUMNS` (time in s, fin angles in rad, shaft speed in rpm); each
-row's command holds from its ``t`` until the next row's. The result has one row per input row time
-(the first being the initial state) with the columns ``t`` + :data:`STATE_COLUMNS`.
+Input table columns ``t`` and the vehicle's actuator inputs (:func:`input_columns`; time in s, fin
+angles in rad, shaft speed in rpm; the NPS AUV II's are :data:`INPUT_COLUMNS`); each row's command
+holds from its ``t`` until the next row's. The result has one row per input row time (the first
+being the initial state) with the columns ``t`` + the motion + the actual actuators
+(:func:`output_columns`).
 """
 
 from __future__ import annotations
@@ -18,17 +20,36 @@ import numpy as np
 
 from auv_mj.errors import InputError
 from auv_mj.limits import check_size, check_speed
-from auv_mj.plant.mujoco_plant import DEFAULT_TIMESTEP, STATE_COLUMNS, MujocoPlant, trim_state
+from auv_mj.plant.mujoco_plant import (
+    DEFAULT_TIMESTEP,
+    STATE_COLUMNS,
+    MujocoPlant,
+    state_columns,
+    trim_state,
+)
 from auv_mj.textio import read_text
-from auv_mj.vehicle.constants import DESIGN_SPEED, NPS_AUV_II, VehicleParams
-from auv_mj.vehicle.loader import Vehicle
+from auv_mj.vehicle.constants import VehicleParams
+from auv_mj.vehicle.loader import Vehicle, load
 
+#: The NPS AUV II's input and output columns.
 INPUT_COLUMNS = ("t", "delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
 OUTPUT_COLUMNS = ("t",) + STATE_COLUMNS
 
 
-def read_inputs(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read and validate a command table: returns times (K,) and commands (K, 5).
+def input_columns(vehicle: Vehicle) -> tuple[str, ...]:
+    """Columns of ``vehicle``'s command table: ``t``, then its actuators' inputs."""
+    return ("t",) + vehicle.kind.input_columns
+
+
+def output_columns(vehicle: Vehicle) -> tuple[str, ...]:
+    """Columns of ``vehicle``'s simulation output: ``t``, the motion, the actual actuators."""
+    return ("t",) + state_columns(vehicle)
+
+
+def read_inputs(path: str | Path, columns: Sequence[str] = INPUT_COLUMNS
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Read and validate a command table with ``columns`` (``t`` first): returns times (K,) and
+    commands (K, len(columns) - 1).
 
     Raises :class:`InputError` naming the problem: unreadable file, empty table, missing column,
     a value that is not a finite number, times not strictly increasing.
@@ -39,14 +60,15 @@ def read_inputs(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     if not rows:
         raise InputError(f"{path}: the file is empty")
     header = [h.strip() for h in rows[0]]
-    missing = [c for c in INPUT_COLUMNS if c not in header]
+    columns = tuple(columns)
+    missing = [c for c in columns if c not in header]
     if missing:
-        raise InputError(f"{path}: missing column(s) {', '.join(missing)}; expected {','.join(INPUT_COLUMNS)}")
+        raise InputError(f"{path}: missing column(s) {', '.join(missing)}; expected {','.join(columns)}")
     if len(rows) < 2:
         raise InputError(f"{path}: no data rows after the header")
     check_size("input_rows", len(rows) - 1, f"{path}: data rows")
-    cols = [header.index(c) for c in INPUT_COLUMNS]
-    data = np.empty((len(rows) - 1, len(INPUT_COLUMNS)))
+    cols = [header.index(c) for c in columns]
+    data = np.empty((len(rows) - 1, len(columns)))
     for i, row in enumerate(rows[1:]):
         line = i + 2
         if len(row) < len(header) or any(cell.strip() for cell in row[len(header):]):
@@ -56,9 +78,9 @@ def read_inputs(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             try:
                 value = float(text)
             except ValueError:
-                raise InputError(f"{path}: line {line}: column {INPUT_COLUMNS[j]}: {text!r} is not a number") from None
+                raise InputError(f"{path}: line {line}: column {columns[j]}: {text!r} is not a number") from None
             if not math.isfinite(value):
-                raise InputError(f"{path}: line {line}: column {INPUT_COLUMNS[j]} is {text} (must be finite)")
+                raise InputError(f"{path}: line {line}: column {columns[j]} is {text} (must be finite)")
             data[i, j] = value
     t = data[:, 0]
     bad = np.flatnonzero(np.diff(t) <= 0.0)
@@ -68,31 +90,36 @@ def read_inputs(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return t, data[:, 1:]
 
 
-def write_states(path: str | Path, t: np.ndarray, states: np.ndarray) -> None:
-    """Write ``t`` and state rows (K, 17) as CSV with :data:`OUTPUT_COLUMNS`."""
+def write_states(path: str | Path, t: np.ndarray, states: np.ndarray,
+                 columns: Sequence[str] = OUTPUT_COLUMNS) -> None:
+    """Write ``t`` and state rows (K, len(columns) - 1) as CSV with ``columns``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(OUTPUT_COLUMNS)
+        writer.writerow(columns)
         for ti, row in zip(t, states):
             writer.writerow([repr(float(ti))] + [repr(float(v)) for v in row])
 
 
-def simulate_open_loop(t: np.ndarray, commands: np.ndarray, *, u0: float = DESIGN_SPEED,
+def simulate_open_loop(t: np.ndarray, commands: np.ndarray, *, u0: float | None = None,
                        z0: float = 20.0, max_step: float = DEFAULT_TIMESTEP,
                        current_ned: Sequence[float] = (0.0, 0.0, 0.0),
                        params: VehicleParams | None = None, vehicle: Vehicle | None = None
                        ) -> tuple[np.ndarray, dict[str, int]]:
-    """Simulate from straight level flight at ``u0`` (m/s) and depth ``z0`` (m) at time ``t[0]``.
+    """Simulate from straight level flight at ``u0`` (m/s; default the vehicle's design speed) and
+    depth ``z0`` (m) at time ``t[0]``.
 
     The vehicle is ``vehicle`` (default: the NPS AUV II) with the parameters ``params`` (default:
-    its own).
-    Start: x = y = 0, all angles and rates 0, actual fins 0, actual shaft speed the steady rpm for
-    ``u0``. Each interval ``[t_k, t_k+1)`` is integrated with the command of row ``k`` in equal
+    its own); ``commands`` (K, n_act) in its actuator order.
+    Start: x = y = 0, all angles and rates 0; actuators with a lag start with the fins at 0 and the
+    shaft at the steady rpm for ``u0``, actuators without one at the first row's command. Each interval ``[t_k, t_k+1)`` is integrated with the command of row ``k`` in equal
     physics steps no longer than ``max_step`` (s). Returns the state rows (K, 17) at the row times
     and MuJoCo's warning counts (empty for a healthy run; a diverging run is returned, not raised).
     """
+    vehicle = load() if vehicle is None else vehicle
+    if u0 is None:
+        u0 = vehicle.design_speed
     if not max_step > 0.0:
         raise InputError(f"--dt must be positive, got {max_step}")
     if not u0 > 0.0:
@@ -102,21 +129,27 @@ def simulate_open_loop(t: np.ndarray, commands: np.ndarray, *, u0: float = DESIG
     check_size("physics_steps", int(np.maximum(1, np.ceil(spans / max_step - 1e-9)).sum()),
                f"--dt {max_step:g} s over {float(t[-1] - t[0]):g} s: physics steps")
     if params is None:
-        params = NPS_AUV_II if vehicle is None else vehicle.params
+        params = vehicle.params
     rpm0 = params.rpm_for_speed(u0)
     if rpm0 > params.rpm_limit:
         raise InputError(f"u0 = {u0} m/s needs {rpm0:.1f} rpm, above the propeller limit "
                          f"{params.rpm_limit:g} rpm; raise it (--rpm-limit)")
     plant = MujocoPlant(params, timestep=max_step, current_ned=current_ned, vehicle=vehicle)
-    nu, eta, acts = trim_state(params, u0, depth=z0)
-    plant.reset(nu, eta, acts)
-    out = np.empty((len(t), len(STATE_COLUMNS)))
+    nu, eta, acts = trim_state(params, u0, depth=z0, vehicle=vehicle)
+    n_fins = plant.n_fins
+    commands = np.asarray(commands, dtype=float)
+    if commands.shape[1:] != (plant.n_act,):
+        raise InputError(f"commands: {plant.n_act} per row for {vehicle.name}, got "
+                         f"{commands.shape[1:]}")
+    # pass-through actuators (no lag) hold the first row's command from the start
+    plant.reset(nu, eta, acts if plant.lagged else commands[0])
+    out = np.empty((len(t), 6 + 6 + plant.n_act))
     out[0] = plant.state().as_array()[0]
     for k in range(len(t) - 1):
         span = t[k + 1] - t[k]
         n_steps = max(1, math.ceil(span / max_step - 1e-9))
         plant.model.opt.timestep = span / n_steps
-        plant.set_command(commands[k, :4], commands[k, 4])
+        plant.set_command(commands[k, :n_fins], commands[k, n_fins])
         plant.step(n_steps)
         out[k + 1] = plant.state().as_array()[0]
     warnings = plant.warning_counts()

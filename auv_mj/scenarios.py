@@ -16,7 +16,12 @@ name                       reference                                            
 ``heading_design``         psi 0 -> 10 deg step                                   1.8288    30 s
 ``depth_design``           z = 20 + 3 sin(0.02 pi t) m                            1.8288    100 s
 ``combined``               psi 0 -> 10 deg step and z 20 -> 25 m smooth descent   5 m/s     40 s
+``remus_heading``          psi 0 -> 10 deg step (REMUS 100)                       1.5 m/s   30 s
+``remus_depth``            z = 20 + 2 sin(0.04 pi t) m (REMUS 100)                1.5 m/s   100 s
 =========================  =====================================================  ========  ======
+
+The ``*_design`` presets run at the NPS AUV II's design speed, the ``remus_*`` ones at the REMUS
+100's (both read from the vehicle files).
 
 Every field can be changed (``dataclasses.replace`` or :func:`scenario_from_dict`).
 """
@@ -33,7 +38,7 @@ import numpy as np
 
 from auv_mj.errors import InputError
 from auv_mj.limits import check_size, check_speed
-from auv_mj.vehicle.constants import DESIGN_SPEED
+from auv_mj.vehicle.loader import load
 
 PAPER_SPEED = 5.0  # m/s
 
@@ -206,14 +211,26 @@ def _depth_sine(amplitude: float, omega: float) -> Loop:
     return Loop("diving", SineReference(20.0, amplitude, omega))
 
 
+#: Design speeds (m/s) of the shipped vehicles the presets are for (their vehicle files').
+NPS_SPEED = load("npsauv2").design_speed
+REMUS_SPEED = load("remus100").design_speed
+
 PRESETS: Mapping[str, Scenario] = MappingProxyType({
     "heading": Scenario("heading", (_heading_step(),), PAPER_SPEED, 30.0),
     "depth": Scenario("depth", (_depth_sine(10.0, 0.16 * math.pi),), PAPER_SPEED, 50.0),
     "depth_feasible": Scenario("depth_feasible", (_depth_sine(10.0, 0.05 * math.pi),),
                                PAPER_SPEED, 80.0),
-    "heading_design": Scenario("heading_design", (_heading_step(),), DESIGN_SPEED, 30.0),
-    "depth_design": Scenario("depth_design", (_depth_sine(3.0, 0.02 * math.pi),), DESIGN_SPEED,
+    "heading_design": Scenario("heading_design", (_heading_step(),), NPS_SPEED, 30.0),
+    "depth_design": Scenario("depth_design", (_depth_sine(3.0, 0.02 * math.pi),), NPS_SPEED,
                              100.0),
+    # REMUS 100 at its 1.5 m/s cruise. The depth sine asks for at most 2 m * 0.04 pi = 0.25 m/s
+    # of depth rate, a flight-path angle of 9.7 deg at 1.5 m/s: the stern planes hold such a pitch
+    # with a third of their +-20 deg (their moment at 20 deg, ~3.8 N m, is ~3.5 times the
+    # restoring moment z_G W sin(10 deg) ~ 1.1 N m), so the reference is one the vehicle can
+    # follow (tests/test_remus_closedloop.py checks that the baseline MPC does).
+    "remus_heading": Scenario("remus_heading", (_heading_step(),), REMUS_SPEED, 30.0),
+    "remus_depth": Scenario("remus_depth", (_depth_sine(2.0, 0.04 * math.pi),), REMUS_SPEED,
+                            100.0),
     "combined": Scenario("combined", (_heading_step(),
                                       Loop("diving", SmoothStepReference(20.0, 25.0, 10.0))),
                          PAPER_SPEED, 40.0),

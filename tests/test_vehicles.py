@@ -171,7 +171,8 @@ def test_every_shipped_vehicle_has_its_keyframe_at_the_design_speed(name):
     assert data.qvel[0] == pytest.approx(v.design_speed, abs=1e-9)
     assert np.allclose(data.qvel[1:], 0.0) and np.allclose(data.qpos[3:7], [1, 0, 0, 0])
     prop = v.actuator_names.index("propeller")
-    assert data.act[prop] == pytest.approx(v.rpm_for_speed(v.design_speed), abs=1e-3)
+    actual = data.act if model.na else data.ctrl  # actuators without a lag: the commands
+    assert actual[prop] == pytest.approx(v.rpm_for_speed(v.design_speed), abs=1e-3)
     assert (v.folder / "scene.xml").is_file() and (v.folder / "README.md").is_file()
     assert (v.folder / "LICENSE.md").is_file()
 

@@ -37,7 +37,6 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from auv_mj.closedloop.adapters import FIN_OF_PLANE
 from auv_mj.closedloop.options import (
     Controller,
     MPCOptions,
@@ -382,6 +381,7 @@ def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
     states = {p: np.empty((k_total, len(refs[p][0]))) for p in planes}
     command = {p: np.empty(k_total) for p in planes}
     fins = np.zeros(4)
+    fin_of_plane = {p: vehicle.vehicle.fins(p)[0] for p in planes}  # the fin each loop commands
     s = vehicle.state()
     psi = float(s.eta[0, 5])
     # The plant's own control-callback dispatcher calls the naive forces at every integrator stage
@@ -403,7 +403,7 @@ def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
                 u = mpcs[p].solve(x, refs[p][k + 1:k + 1 + h])
                 states[p][k] = x
                 command[p][k] = u
-                fins[FIN_OF_PLANE[p]] = u
+                fins[fin_of_plane[p]] = u
             vehicle.set_command(fins)
             vehicle.step(substeps)
             new = vehicle.state()

@@ -6,8 +6,9 @@ plant's state to the MPC states of every loop of the scenario, and takes one fin
 * steering loop: ``[v, r, psi]`` (psi unwrapped, continuous), command -> rudder;
 * diving loop: ``[w, q, theta, z]`` (NED depth), command -> stern planes.
 
-On the MuJoCo plant the fins of planes the scenario does not control stay at zero, the bow planes at
-zero, and the propeller holds the steady rpm of the scenario's speed.
+On the MuJoCo plant the vehicle says which fin serves which plane; the fins of planes the scenario
+does not control stay at zero, so do fins that serve no plane (the NPS AUV II's bow planes), and the
+propeller holds the steady rpm of the scenario's speed.
 """
 
 from __future__ import annotations
@@ -24,10 +25,6 @@ from auv_mj.plant.mujoco_plant import MujocoPlant, trim_state
 from auv_mj.scenarios import Scenario
 from auv_mj.vehicle.constants import VehicleParams
 from auv_mj.vehicle.loader import Vehicle, load
-
-#: Which actuator (index into [delta_r, delta_s, delta_bp, delta_bs]) each plane commands.
-FIN_OF_PLANE = {"steering": 0, "diving": 1}
-
 
 class LinearAdapter:
     """N copies of the discrete linear model of each loop (the paper's plant)."""
@@ -100,9 +97,10 @@ class MujocoAdapter:
         self.substeps = int(round(substeps))
         self.plant = MujocoPlant(params, timestep=timestep, current_ned=current_ned, vehicle=asset)
         self.rpm = rpm
-        self._fins = np.zeros((n, 4))
-        fins = (asset if asset is not None else load()).fins
-        self._fin_of_plane = {p: fins(p)[0] for p in FIN_OF_PLANE}  # the fin each loop commands
+        self.vehicle = asset if asset is not None else load()
+        self._fins = np.zeros((n, self.plant.n_fins))
+        # the fin each loop commands
+        self._fin_of_plane = {p: self.vehicle.fins(p)[0] for p in scenario.planes}
         self._max_roll = math.radians(max_roll_deg)
         self._max_pitch = math.radians(max_pitch_deg)
         self._psi = np.zeros(n)
@@ -113,11 +111,11 @@ class MujocoAdapter:
     def reset(self) -> None:
         sc = self.scenario
         nu, eta, acts = trim_state(self.plant.params[0], sc.speed, depth=sc.depth0,
-                                   heading=sc.heading0)
+                                   heading=sc.heading0, vehicle=self.vehicle)
         acts = acts.copy()
-        acts[4] = self.rpm
+        acts[-1] = self.rpm
         self.plant.reset(nu, eta, acts)
-        self.plant.set_command(np.zeros(4), self.rpm)
+        self.plant.set_command(np.zeros(self.plant.n_fins), self.rpm)
         self._fins[:] = 0.0
         self._state = self.plant.state()
         self._psi[:] = self._state.eta[:, 5]

@@ -66,7 +66,7 @@ class EpisodeResult:
     t: np.ndarray
     loops: dict[str, LoopTrace]
     pose: np.ndarray | None  # (K, 6) NED x, y, z, phi, theta, psi (MuJoCo plant only)
-    actuators: np.ndarray | None  # (K, 5) actual fins (rad) and shaft speed (rpm)
+    actuators: np.ndarray | None  # (K, n_act) actual fins (rad) and shaft speed (rpm, last)
     fitness: float
     diverged: bool
     reason: str
@@ -95,7 +95,10 @@ class EpisodeResult:
 def mpc_model(plane: str, speed: float, method: str, ts: float,
               vehicle: Vehicle | None = None) -> LinearModel:
     """The nominal discrete linear model of ``vehicle`` (default: the NPS AUV II; cached): the
-    MPC's prediction model and the linear plant."""
+    MPC's prediction model and the linear plant. ``analytic`` is the closed form where the model
+    kind has one, the numeric linearisation otherwise (the REMUS 100's)."""
+    if vehicle is not None and not vehicle.kind.analytic_linear:
+        method = "numeric"
     return linear_model(plane, speed, method=method, ts=ts, vehicle=vehicle)
 
 
@@ -186,7 +189,7 @@ class _Traces:
     command: dict[str, np.ndarray]  # (K, N)
     applied: dict[str, np.ndarray]  # (K, N)
     pose: np.ndarray | None  # (K, N, 6)
-    actuators: np.ndarray | None  # (K, N, 5)
+    actuators: np.ndarray | None  # (K, N, n_act)
     completed: np.ndarray  # (N,) samples completed
     reason: list[str]
 
@@ -203,7 +206,7 @@ def _simulate(scenario: Scenario, mpcs: list[dict[str, MPC]], adapter, plant: Pl
     applied = {p: np.zeros((k_total, n)) for p in planes}
     record_pose = isinstance(adapter, MujocoAdapter)
     pose = np.full((k_total, n, 6), np.nan) if record_pose else None
-    acts = np.full((k_total, n, 5), np.nan) if record_pose else None
+    acts = np.full((k_total, n, adapter.plant.n_act), np.nan) if record_pose else None
     completed = np.full(n, k_total)
     reason = [""] * n
     active = np.ones(n, dtype=bool)

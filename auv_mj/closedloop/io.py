@@ -9,12 +9,16 @@ import numpy as np
 
 from auv_mj.closedloop.episode import EpisodeResult
 from auv_mj.scenarios import PLANES
+from auv_mj.vehicle.loader import Vehicle
 
+#: The NPS AUV II's actuator columns (another vehicle's: its model kind's ``input_columns``).
 FIN_NAMES = ("delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
 
 
-def trajectory_columns(ep: EpisodeResult) -> tuple[list[str], np.ndarray]:
-    """Column names and data (K, C): one row per control step.
+def trajectory_columns(ep: EpisodeResult, vehicle: Vehicle | None = None
+                       ) -> tuple[list[str], np.ndarray]:
+    """Column names and data (K, C): one row per control step (``vehicle``, default the NPS AUV
+    II, names the actuator columns).
 
     Per loop: ``reference``, ``output`` (display units: deg / m), the MPC's states (SI, rad),
     ``input`` (the MPC's decision, rad) and ``input_applied`` (what reached the fin, rad). With more
@@ -34,16 +38,18 @@ def trajectory_columns(ep: EpisodeResult) -> tuple[list[str], np.ndarray]:
     if ep.pose is not None:
         names += [f"pose_{s}" for s in ("x", "y", "z", "phi", "theta", "psi")]
         cols += list(ep.pose.T)
-        names += [f"actual_{s}" for s in FIN_NAMES]
+        columns = FIN_NAMES if vehicle is None else vehicle.kind.input_columns
+        names += [f"actual_{s}" for s in columns]
         cols += list(ep.actuators.T)
     return names, np.column_stack(cols) if len(ep.t) else np.empty((0, len(names)))
 
 
-def write_trajectory_csv(path: str | Path, ep: EpisodeResult) -> Path:
+def write_trajectory_csv(path: str | Path, ep: EpisodeResult,
+                         vehicle: Vehicle | None = None) -> Path:
     """Write :func:`trajectory_columns` to ``path`` (parent folders created)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    names, data = trajectory_columns(ep)
+    names, data = trajectory_columns(ep, vehicle)
     with path.open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(names)

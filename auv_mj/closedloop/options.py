@@ -145,7 +145,7 @@ class MPCOptions:
     ``fin_limit_rad``: input bound (default the vehicle's +-20 deg). ``du_max_rad``: optional
     input-rate bound per sample. ``state_bounds``: optional soft bounds per plane,
     ``{plane: (x_min, x_max)}`` in SI units. ``model_method``: ``analytic`` or ``numeric`` linear
-    model. ``model_speed``: the speed the MPC's model assumes (None: the scenario's speed).
+    model (``analytic`` on a model kind without a closed form, e.g. ``remus100``, is the numeric one). ``model_speed``: the speed the MPC's model assumes (None: the scenario's speed).
     ``osqp``: OSQP settings overrides. ``shortcut``: use the exact closed form when no constraint
     binds; ``active_set_warm``: try the previous step's active set (accepted only with a KKT
     certificate) before OSQP (see :mod:`auv_mj.control.mpc`).

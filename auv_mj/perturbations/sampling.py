@@ -78,6 +78,9 @@ def _apply(draft: _Draft, spec: FamilySpec, rng: np.random.Generator, prefix: st
     s, o, v = spec.spread, spec.options, draft.values
     fam = spec.family
     if fam == "coefficients":
+        if not draft.groups:
+            raise InputError("family coefficients: the vehicle's hydrodynamic model names no "
+                             "coefficient groups to perturb")
         groups = ["added_mass", "damping", "control"] if o["group"] == "all" else [o["group"]]
         names = [n for g in groups for n in draft.groups[g]]
         order = [n for n in draft.vehicle.coefficients if n in set(names)]

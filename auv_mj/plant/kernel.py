@@ -27,6 +27,9 @@ from typing import Any
 import numba
 import numpy as np
 
+from auv_mj.plant.remus_kernel import N_ACT as REMUS_N_ACT
+from auv_mj.plant.remus_kernel import apply_remus_forces
+from auv_mj.vehicle import remus
 from auv_mj.vehicle.hydrodynamics import hydrodynamic_force, parameter_rows
 
 N_ACT = 5  # activations per vehicle: delta_r, delta_s, delta_bp, delta_bs, n_rpm
@@ -181,3 +184,6 @@ def force_kernel(name: str) -> ForceKernel:
 register_kernel("healey_lienard", ForceKernel(
     apply=apply_vehicle_forces, rows=parameter_rows,
     added_mass=lambda params: params.added_mass_matrix(), n_act=N_ACT))
+register_kernel("remus100", ForceKernel(
+    apply=apply_remus_forces, rows=remus.parameter_rows,
+    added_mass=lambda params: params.added_mass_matrix(), n_act=REMUS_N_ACT))

@@ -2,8 +2,12 @@
 
 A vehicle's MJCF (:attr:`auv_mj.vehicle.Vehicle.mjcf`; the NPS AUV II's is
 ``assets/npsauv2/npsauv2.xml``) holds the nominal vehicle. :func:`vehicle_spec` loads it and
-writes a :class:`~auv_mj.vehicle.constants.VehicleParams` into it (mass, CG, inertia about the CG,
-fin limit and servo lag, propeller limit and lag), so perturbed vehicles are built from the same file.
+writes a parameter object (a :class:`~auv_mj.vehicle.constants.VehicleParams` or any kind's with
+``mass``, ``r_g``, ``inertia_tensor_cg()``, ``fin_limit_rad``, ``fin_time_constant``, ``rpm_limit``,
+``prop_time_constant``) into it (mass, CG, inertia about the CG, fin limit and servo lag, propeller
+limit and lag), so perturbed vehicles are built from the same file. The actuators are the fins,
+then the propeller (the last one); a zero lag makes an actuator a pass-through (no activation
+state: the plant reads the commands).
 :func:`build_batch` attaches ``N`` such vehicles (independent free bodies, no contacts) to one world,
 so one ``mj_step`` advances a whole population; :class:`BatchLayout` says where each vehicle's state
 lives in ``qpos``/``qvel``/``act``.
@@ -29,7 +33,6 @@ SCENE_XML = ASSET_DIR / "scene.xml"
 
 #: Actuator names in the order the plant reads activations.
 ACTUATORS = ("rudder", "stern_planes", "bow_plane_port", "bow_plane_starboard", "propeller")
-FIN_ACTUATORS = ACTUATORS[:4]
 HULL_BODY = "hull"
 ROOT_JOINT = "root"
 
@@ -40,8 +43,10 @@ def _flu_inertia_about_cg(params: VehicleParams) -> np.ndarray:
     return params.inertia_tensor_cg() * flip
 
 
-def vehicle_spec(params: VehicleParams, xml_path: Path = VEHICLE_XML) -> mujoco.MjSpec:
-    """The vehicle MJCF as a spec, with ``params`` written into its inertial and actuators."""
+def vehicle_spec(params: VehicleParams, xml_path: Path = VEHICLE_XML,
+                 actuators: Sequence[str] = ACTUATORS) -> mujoco.MjSpec:
+    """The vehicle MJCF as a spec, with ``params`` written into its inertial and actuators
+    (``actuators``: the fins, then the propeller)."""
     spec = mujoco.MjSpec.from_file(str(xml_path))
     for key in list(spec.keys):  # the file's keyframe is for the viewer; a batch sets its state
         spec.delete(key)
@@ -52,15 +57,19 @@ def vehicle_spec(params: VehicleParams, xml_path: Path = VEHICLE_XML) -> mujoco.
     hull.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2],
                         inertia[0, 1], inertia[0, 2], inertia[1, 2]]
     hull.explicitinertial = True
-    for name in FIN_ACTUATORS:
+    limits = [(name, params.fin_limit_rad, params.fin_time_constant) for name in actuators[:-1]]
+    limits.append((actuators[-1], params.rpm_limit, params.prop_time_constant))
+    for name, limit, lag in limits:
         act = spec.actuator(name)
-        act.ctrlrange = [-params.fin_limit_rad, params.fin_limit_rad]
-        act.actrange = [-params.fin_limit_rad, params.fin_limit_rad]
-        act.dynprm[0] = params.fin_time_constant
-    prop = spec.actuator("propeller")
-    prop.ctrlrange = [-params.rpm_limit, params.rpm_limit]
-    prop.actrange = [-params.rpm_limit, params.rpm_limit]
-    prop.dynprm[0] = params.prop_time_constant
+        act.ctrlrange = [-limit, limit]
+        if lag > 0.0:
+            act.dyntype = mujoco.mjtDyn.mjDYN_FILTER
+            act.actlimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.actrange = [-limit, limit]
+            act.dynprm[0] = lag
+        else:
+            act.dyntype = mujoco.mjtDyn.mjDYN_NONE
+            act.actlimited = mujoco.mjtLimited.mjLIMITED_FALSE
     return spec
 
 
@@ -71,8 +80,8 @@ class BatchLayout:
     body: np.ndarray  # hull body id
     qpos: np.ndarray  # address of the free joint in qpos (7 entries)
     dof: np.ndarray  # address of the free joint in qvel (6 entries)
-    act: np.ndarray  # address of the first activation (5 consecutive entries, ACTUATORS order)
-    ctrl: np.ndarray  # index of the first control (5 consecutive entries)
+    act: np.ndarray  # address of the first activation (consecutive, actuator order; -1: none)
+    ctrl: np.ndarray  # index of the first control (consecutive entries)
 
     @property
     def n_vehicles(self) -> int:
@@ -101,7 +110,7 @@ def build_batch(params: Sequence[VehicleParams], *, timestep: float = 0.05,
         raise ValueError(f"timestep must be positive, got {timestep}")
     world = mujoco.MjSpec()
     world.modelname = f"{Path(xml_path).stem}_x{len(plist)}"
-    first = vehicle_spec(plist[0], xml_path)
+    first = vehicle_spec(plist[0], xml_path, actuators)
     world.option.timestep = timestep
     world.option.integrator = _integrator(integrator)
     world.option.gravity = first.option.gravity
@@ -112,7 +121,7 @@ def build_batch(params: Sequence[VehicleParams], *, timestep: float = 0.05,
     world.compiler.fusestatic = True
     world.compiler.degree = False
     for i, p in enumerate(plist):
-        spec = first if i == 0 else vehicle_spec(p, xml_path)
+        spec = first if i == 0 else vehicle_spec(p, xml_path, actuators)
         spec.option.timestep = timestep  # the world's options rule; avoid an attach conflict
         spec.option.integrator = world.option.integrator
         frame = world.worldbody.add_frame()
@@ -142,8 +151,9 @@ def _layout(model: mujoco.MjModel, n: int, actuators: tuple[str, ...]) -> BatchL
         if ids != list(range(ids[0], ids[0] + len(actuators))):
             raise RuntimeError("vehicle actuators are not consecutive")
         adr = [int(model.actuator_actadr[j]) for j in ids]
-        if adr != list(range(adr[0], adr[0] + len(actuators))):
-            raise RuntimeError("vehicle activations are not consecutive")
+        if adr != list(range(adr[0], adr[0] + len(actuators))) and set(adr) != {-1}:
+            raise RuntimeError("vehicle activations are not consecutive (every actuator of a "
+                               "vehicle has a lag, or none has)")
         act[i], ctrl[i] = adr[0], ids[0]
     return BatchLayout(body=body, qpos=qpos, dof=dof, act=act, ctrl=ctrl)
 

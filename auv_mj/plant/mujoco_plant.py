@@ -1,4 +1,4 @@
-"""The nonlinear 6-DOF NPS AUV II integrated by MuJoCo, for one vehicle or a population at once.
+"""The nonlinear 6-DOF vehicle integrated by MuJoCo, for one vehicle or a population at once.
 
 :class:`MujocoPlant` owns a batch model (:func:`auv_mj.plant.model.build_batch`) and its data. Every
 integrator stage MuJoCo calls the control callback, which runs the numba kernel
@@ -7,8 +7,9 @@ mass go into ``qfrc_applied``; MuJoCo integrates the rigid body (gravity at the 
 actuator servo lags (the activations are the actual fin angles and shaft speed).
 
 The plant speaks the reference's language: NED positions and ZYX Euler angles ``eta = [x, y, z, phi,
-theta, psi]`` (m, rad), FRD body velocities ``nu = [u, v, w, p, q, r]`` (m/s, rad/s), commands
-``[delta_r, delta_s, delta_bp, delta_bs]`` (rad) and ``n`` (rpm). It advances in physics steps
+theta, psi]`` (m, rad), FRD body velocities ``nu = [u, v, w, p, q, r]`` (m/s, rad/s), fin commands
+(rad; the NPS AUV II's ``[delta_r, delta_s, delta_bp, delta_bs]``, the REMUS 100's ``[delta_r,
+delta_s]``) and ``n`` (rpm), the vehicle's actuators in its order (fins, then the propeller). It advances in physics steps
 (:attr:`timestep`); a controller calls :meth:`step` with as many substeps as its sample time needs.
 """
 
@@ -30,22 +31,28 @@ from auv_mj.vehicle.loader import Vehicle, load
 DEFAULT_TIMESTEP = 0.05
 """Default physics step (s)."""
 
-#: Column names of a full vehicle state row (the ``auv-mj simulate`` output, after ``t``).
-STATE_COLUMNS = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi",
-                 "delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
+#: Column names of the motion part of a state row: body velocities, NED position, Euler angles.
+MOTION_COLUMNS = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi")
+#: Column names of a full NPS AUV II state row (the ``auv-mj simulate`` output, after ``t``).
+STATE_COLUMNS = MOTION_COLUMNS + ("delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
+
+
+def state_columns(vehicle: Vehicle) -> tuple[str, ...]:
+    """Column names of a state row of ``vehicle``: the motion, then its actuators' inputs."""
+    return MOTION_COLUMNS + vehicle.kind.input_columns
 
 
 @dataclasses.dataclass(frozen=True)
 class PlantState:
-    """State of N vehicles: ``nu`` (N, 6) FRD, ``eta`` (N, 6) NED + ZYX Euler, ``actuators`` (N, 5)
-    actual ``[delta_r, delta_s, delta_bp, delta_bs, n_rpm]``."""
+    """State of N vehicles: ``nu`` (N, 6) FRD, ``eta`` (N, 6) NED + ZYX Euler, ``actuators``
+    (N, n_act) the actual fin angles (rad) and shaft speed (rpm, last)."""
 
     nu: np.ndarray
     eta: np.ndarray
     actuators: np.ndarray
 
     def as_array(self) -> np.ndarray:
-        """(N, 17) rows in :data:`STATE_COLUMNS` order."""
+        """(N, 12 + n_act) rows in :func:`state_columns` order."""
         return np.concatenate([self.nu, self.eta, self.actuators], axis=1)
 
 
@@ -119,6 +126,12 @@ class MujocoPlant:
             raise ValueError(f"vehicle {self.vehicle.name}: the {self.vehicle.model} kernel reads "
                              f"{kernel.n_act} actuators, the vehicle file lists "
                              f"{len(self.vehicle.actuators)}")
+        kinds = [a.kind for a in self.vehicle.actuators]
+        if kinds[-1] != "propeller" or "propeller" in kinds[:-1]:
+            raise ValueError(f"vehicle {self.vehicle.name}: the plant needs the fins first and "
+                             f"one propeller last, got {kinds}")
+        self.n_act = kernel.n_act
+        self.n_fins = kernel.n_act - 1
         if params is None:
             params = self.vehicle.params
         if not isinstance(params, Sequence):
@@ -129,11 +142,13 @@ class MujocoPlant:
                 raise ValueError(f"n_vehicles={n_vehicles} but {len(plist)} parameter sets")
         if not plist:
             raise ValueError("n_vehicles must be at least 1")
-        self.params: tuple[VehicleParams, ...] = tuple(plist)
+        self.params: tuple[VehicleParams, ...] = tuple(plist)  # or another model kind's
         self.model, self.layout = build_batch(plist, timestep=timestep, integrator=integrator,
                                               xml_path=self.vehicle.mjcf,
                                               actuators=self.vehicle.actuator_names)
         self.data = mujoco.MjData(self.model)
+        # actuators with a lag: their activations are the actual values; without: the commands
+        self._lagged = bool(self.model.na)
         n = len(plist)
         self._active = np.ones(n, dtype=np.bool_)
         self._current = np.zeros((n, 3))
@@ -148,17 +163,21 @@ class MujocoPlant:
         buoyancy = np.array([p.buoyancy for p in plist])
         r_b = np.stack([FLIP * np.asarray(p.r_b, dtype=float) for p in plist])
         d = self.data
+        source, source_adr = (d.act, self.layout.act) if self._lagged else (d.ctrl, self.layout.ctrl)
         self._hook = _ForceHook(kernel.apply, (
-            d.qvel, d.xmat, d.act, d.qfrc_bias, d.qfrc_applied,
-            self.layout.body, self.layout.dof, self.layout.act,
+            d.qvel, d.xmat, source, d.qfrc_bias, d.qfrc_applied,
+            self.layout.body, self.layout.dof, source_adr,
             coef, const, stations, m_rb, m_a, m_inv, buoyancy, r_b, self._current,
             self._active, self.hydro_force,
         ))
         FORCE_HOOKS[id(self.data)] = self._hook
         self._qpos_idx = self.layout.qpos[:, None] + np.arange(7)
         self._dof_idx = self.layout.dof[:, None] + np.arange(6)
-        self._act_idx = self.layout.act[:, None] + np.arange(5)
-        self._ctrl_idx = self.layout.ctrl[:, None] + np.arange(5)
+        self._ctrl_idx = self.layout.ctrl[:, None] + np.arange(self.n_act)
+        self._act_idx = (self.layout.act[:, None] + np.arange(self.n_act) if self._lagged
+                         else self._ctrl_idx)
+        ranges = self.model.actuator_ctrlrange[self._ctrl_idx[0]]
+        self._ctrl_lo, self._ctrl_hi = ranges[:, 0].copy(), ranges[:, 1].copy()
         self.set_current(current_ned if current_ned is not None else np.zeros(3))
         self.reset()
 
@@ -166,6 +185,11 @@ class MujocoPlant:
     @property
     def n_vehicles(self) -> int:
         return len(self.params)
+
+    @property
+    def lagged(self) -> bool:
+        """Whether the actuators have servo lags (else the commands are the actual values)."""
+        return self._lagged
 
     @property
     def timestep(self) -> float:
@@ -191,7 +215,7 @@ class MujocoPlant:
     def reset(self, nu: np.ndarray | Sequence[float] | None = None,
               eta: np.ndarray | Sequence[float] | None = None,
               actuators: np.ndarray | Sequence[float] | None = None) -> None:
-        """Reset time, warnings and every vehicle's state; ``(6,)``/``(5,)`` rows broadcast to all.
+        """Reset time, warnings and every vehicle's state; ``(6,)``/``(n_act,)`` rows broadcast to all.
 
         Defaults: at rest at the origin, level, actuators at zero. The commands are set to the
         actuator states so that nothing moves until :meth:`set_command`.
@@ -200,7 +224,8 @@ class MujocoPlant:
         nu = np.broadcast_to(np.asarray(np.zeros(6) if nu is None else nu, dtype=float), (n, 6))
         eta = np.broadcast_to(np.asarray(np.zeros(6) if eta is None else eta, dtype=float), (n, 6))
         acts = np.broadcast_to(
-            np.asarray(np.zeros(5) if actuators is None else actuators, dtype=float), (n, 5))
+            np.asarray(np.zeros(self.n_act) if actuators is None else actuators, dtype=float),
+            (n, self.n_act))
         for name, arr in (("nu", nu), ("eta", eta), ("actuators", acts)):
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"initial {name} must be finite")
@@ -216,25 +241,34 @@ class MujocoPlant:
         lin_flu = nu[:, :3] * FLIP
         d.qvel[self._dof_idx[:, :3]] = np.einsum("nij,nj->ni", r_nwu, lin_flu)
         d.qvel[self._dof_idx[:, 3:]] = nu[:, 3:] * FLIP
-        d.act[self._act_idx] = acts
-        d.ctrl[self._ctrl_idx] = acts
+        if self._lagged:
+            d.act[self._act_idx] = acts
+            d.ctrl[self._ctrl_idx] = acts
+        else:
+            d.ctrl[self._ctrl_idx] = np.clip(acts, self._ctrl_lo, self._ctrl_hi)
         with _callback_installed():
             mujoco.mj_forward(self.model, self.data)
 
     # ---- running ----------------------------------------------------------------------------------
     def set_command(self, fins: np.ndarray | Sequence[float] | None = None,
                     rpm: np.ndarray | Sequence[float] | float | None = None) -> None:
-        """Set fin commands (N, 4) or (4,) in rad and/or shaft speed commands (N,) or scalar in rpm.
+        """Set fin commands (N, n_fins) or (n_fins,) in rad and/or shaft speed commands (N,) or
+        scalar in rpm.
 
-        Commands outside the actuator limits are clamped by MuJoCo (``ctrlrange``).
+        Commands outside the actuator limits are clamped (by MuJoCo's ``ctrlrange`` for lagged
+        actuators, here for pass-through ones, whose commands are the actual values).
         """
-        n = self.n_vehicles
+        n, k = self.n_vehicles, self.n_fins
         if fins is not None:
-            self.data.ctrl[self._ctrl_idx[:, :4]] = np.broadcast_to(
-                np.asarray(fins, dtype=float), (n, 4))
+            value = np.broadcast_to(np.asarray(fins, dtype=float), (n, k))
+            if not self._lagged:
+                value = np.clip(value, self._ctrl_lo[:k], self._ctrl_hi[:k])
+            self.data.ctrl[self._ctrl_idx[:, :k]] = value
         if rpm is not None:
-            self.data.ctrl[self._ctrl_idx[:, 4]] = np.broadcast_to(
-                np.asarray(rpm, dtype=float), (n,))
+            value = np.broadcast_to(np.asarray(rpm, dtype=float), (n,))
+            if not self._lagged:
+                value = np.clip(value, self._ctrl_lo[k], self._ctrl_hi[k])
+            self.data.ctrl[self._ctrl_idx[:, k]] = value
 
     def step(self, n_steps: int = 1) -> None:
         """Advance ``n_steps`` physics steps."""
@@ -262,9 +296,10 @@ class MujocoPlant:
         qpos[bad] = [0, 0, 0, 1, 0, 0, 0]
         d.qpos[self._qpos_idx[mask]] = qpos
         d.qvel[self._dof_idx[mask]] = 0.0
-        acts = d.act[self._act_idx[mask]]
+        source = d.act if self._lagged else d.ctrl
+        acts = source[self._act_idx[mask]]
         acts[~np.isfinite(acts)] = 0.0
-        d.act[self._act_idx[mask]] = acts
+        source[self._act_idx[mask]] = acts
 
     def warning_total(self) -> int:
         """Number of MuJoCo warnings since the last reset (cheap: for per-step health checks)."""
@@ -297,7 +332,8 @@ class MujocoPlant:
         pos = d.qpos[self._qpos_idx[:, :3]] * FLIP
         euler = matrix_to_euler(flip_rotation(r_nwu))
         eta = np.concatenate([pos, euler], axis=1)
-        return PlantState(nu=nu, eta=eta, actuators=d.act[self._act_idx].copy())
+        source = d.act if self._lagged else d.ctrl
+        return PlantState(nu=nu, eta=eta, actuators=source[self._act_idx].copy())
 
     def accelerations(self) -> np.ndarray:
         """Body-frame accelerations nu_dot (N, 6), FRD, at the current state and activations.
@@ -318,14 +354,16 @@ class MujocoPlant:
         FORCE_HOOKS.pop(id(self.data), None)
 
 
-def trim_state(params: VehicleParams, speed: float, depth: float = 0.0, heading: float = 0.0
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def trim_state(params: VehicleParams, speed: float, depth: float = 0.0, heading: float = 0.0,
+               vehicle: Vehicle | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Straight level flight at ``speed`` (m/s) and ``depth`` (m): (nu, eta, actuators) rows.
 
-    The propeller runs at the steady rpm for the speed (``prop = 1``: thrust balances drag exactly),
-    the fins are at zero.
+    The propeller runs at the steady rpm for the speed (thrust balances drag exactly), the fins are
+    at zero; ``vehicle`` (default: the NPS AUV II) gives the number of actuators.
     """
+    n_act = len((load() if vehicle is None else vehicle).actuators)
     nu = np.array([speed, 0.0, 0.0, 0.0, 0.0, 0.0])
     eta = np.array([0.0, 0.0, depth, 0.0, 0.0, heading])
-    acts = np.array([0.0, 0.0, 0.0, 0.0, params.rpm_for_speed(speed)])
+    acts = np.zeros(n_act)
+    acts[-1] = params.rpm_for_speed(speed)
     return nu, eta, acts

@@ -23,6 +23,22 @@ CASES = (
     ("depth_feasible", "W3", None),
     ("depth_design", "W3", None),
 )
+#: Further cases for other vehicles: the REMUS 100 presets.
+OTHER_CASES = (
+    ("remus_heading", "W1", None),
+    ("remus_depth", "W3", None),
+)
+
+
+def cases_for(vehicle: Vehicle | None) -> tuple[tuple[str, str, str | None], ...]:
+    """The baseline cases of ``vehicle``: the NPS AUV II's :data:`CASES`; for another vehicle
+    every case (:data:`CASES` and :data:`OTHER_CASES`) whose speed its propeller reaches within
+    its (raised) limit."""
+    if vehicle is None:
+        return CASES
+    p = vehicle.params
+    return tuple(c for c in CASES + OTHER_CASES
+                 if p.rpm_for_speed(preset(c[0]).speed) <= p.raised_rpm_limit(preset(c[0]).speed))
 
 
 def baseline_rows(vehicle: Vehicle | None = None) -> list[dict[str, Any]]:
@@ -30,7 +46,7 @@ def baseline_rows(vehicle: Vehicle | None = None) -> list[dict[str, Any]]:
     status. The propeller limit: the configs' 4500 rpm at 5 m/s for the NPS AUV II, otherwise
     the vehicle's own, raised by the one policy (``raised_rpm_limit``) where a speed needs more."""
     out = []
-    for name, weights, _ in CASES:
+    for name, weights, _ in cases_for(vehicle):
         sc = preset(name)
         for kind in ("linear", "mujoco"):
             if vehicle is None:

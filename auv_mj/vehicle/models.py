@@ -10,6 +10,7 @@ Kinds:
 
 * ``healey_lienard``: the coefficient model of the NPS AUV II (Healey & Lienard 1993;
   :class:`~auv_mj.vehicle.constants.VehicleParams`, :mod:`auv_mj.vehicle.hydrodynamics`).
+* ``remus100``: the REMUS 100 of Fossen's MSS ``remus100.m`` (:class:`~auv_mj.vehicle.remus.RemusParams`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from typing import Any
 
 from auv_mj.errors import InputError
 from auv_mj.vehicle.constants import COEFFICIENTS, VehicleParams, coefficient_groups
+from auv_mj.vehicle.remus import RemusParams
 
 
 class HydroModel(abc.ABC):
@@ -32,6 +34,11 @@ class HydroModel(abc.ABC):
     name: str = ""
     #: The actuators the force kernel reads, in activation order: ``(kind, plane)`` pairs.
     actuator_layout: tuple[tuple[str, str | None], ...] = ()
+    #: Names of the actuators' input columns (``auv-mj simulate`` CSVs), in activation order.
+    input_columns: tuple[str, ...] = ()
+    #: Whether :mod:`auv_mj.linear` has a closed-form (``analytic``) linear model of this kind;
+    #: without one the loops' linear models are the numeric linearisation of the plant.
+    analytic_linear: bool = False
 
     @abc.abstractmethod
     def parse(self, table: Any, where: str) -> Any:
@@ -107,6 +114,8 @@ class HealeyLienard(HydroModel):
 
     actuator_layout = (("fin", "steering"), ("fin", "diving"), ("fin", None), ("fin", None),
                        ("propeller", None))
+    input_columns = ("delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
+    analytic_linear = True
 
     def parse(self, table: Any, where: str) -> VehicleParams:
         fields = [f.name for f in dataclasses.fields(VehicleParams)]
@@ -132,3 +141,54 @@ class HealeyLienard(HydroModel):
 
     def parameter_groups(self) -> Mapping[str, tuple[str, ...]]:
         return coefficient_groups()
+
+
+#: Parameters of the remus100 kind that may be zero or negative (everything else must be positive).
+_REMUS_SIGNED = {"r_g", "r_b", "fin_time_constant", "prop_time_constant", "kt_max", "kq_max",
+                 "surge_damping_decay", "thrust_deduction"}
+
+
+@register_model("remus100")
+class Remus100(HydroModel):
+    """The REMUS 100 of MSS ``remus100.m``: every :class:`RemusParams` field by name.
+
+    Actuators: rudder (the steering loop's), stern planes (the diving loop's), propeller. The
+    servo lags are both zero (none, as in the file) or both positive."""
+
+    actuator_layout = (("fin", "steering"), ("fin", "diving"), ("propeller", None))
+    input_columns = ("delta_r", "delta_s", "n_rpm")
+
+    def parse(self, table: Any, where: str) -> RemusParams:
+        fields = [f.name for f in dataclasses.fields(RemusParams)]
+        table = exact_keys(table, fields, where)
+        values: dict[str, Any] = {}
+        for name in fields:
+            raw, at = table[name], f"{where}.{name}"
+            if name in ("r_g", "r_b"):
+                if not isinstance(raw, list) or len(raw) != 3:
+                    raise InputError(f"{at}: expected [x, y, z] in m, got {raw!r}")
+                values[name] = tuple(number(v, at) for v in raw)
+            elif name == "cross_flow_strips":
+                if isinstance(raw, bool) or not isinstance(raw, int) or raw < 1:
+                    raise InputError(f"{at}: expected an integer >= 1, got {raw!r}")
+                values[name] = raw
+            else:
+                values[name] = number(raw, at, positive=name not in _REMUS_SIGNED)
+        for name in ("fin_time_constant", "prop_time_constant", "surge_damping_decay",
+                     "thrust_deduction"):
+            if values[name] < 0.0:
+                raise InputError(f"{where}.{name}: must be >= 0, got {values[name]!r}")
+        if (values["fin_time_constant"] > 0.0) != (values["prop_time_constant"] > 0.0):
+            raise InputError(f"{where}: fin_time_constant and prop_time_constant must both be 0 "
+                             "(no actuator dynamics) or both positive")
+        if not values["spheroid_scale"] * values["length"] > values["spheroid_scale"] * values["diameter"]:
+            raise InputError(f"{where}: length must exceed diameter (a prolate spheroid)")
+        if values["r_g"][2] - values["r_b"][2] <= 0.0:
+            raise InputError(f"{where}: the CG must lie below the CB (r_g[2] > r_b[2]): the "
+                             "roll and pitch damping come from the restoring frequency")
+        return RemusParams(**values)
+
+    def parameter_groups(self) -> Mapping[str, tuple[str, ...]]:
+        """None: the file's model has no coefficient table for the ``coefficients`` perturbation
+        family to scale (its numbers are physical parameters, not hydrodynamic derivatives)."""
+        return MappingProxyType({})
