@@ -238,7 +238,7 @@ def test_numeric_linear_models_of_remus():
 
     lm = linear_model("steering", U0, method="numeric", vehicle=VEHICLE)
     x0 = np.array([U0, 0, 0, 0, 0, 0, 0, 0, 20.0, 0, 0, 0])
-    h = 1e-6
+    h = 1e-5  # the step of the numeric linearisation (|v| v makes the bias step-dependent)
 
     def f(x, dr):
         return ref.remus100(x, [dr, 0.0, RPM0])

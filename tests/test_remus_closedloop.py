@@ -1,0 +1,32 @@
+"""The REMUS 100 in closed loop: numeric linear models, the baseline MPC on its scenarios."""
+
+from __future__ import annotations
+
+import pytest
+
+from auv_mj.closedloop import PlantOptions, run_episode
+from auv_mj.scenarios import preset
+from auv_mj.vehicle import load
+
+REMUS = load("remus100")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["linear", "mujoco"])
+def test_the_baseline_mpc_follows_the_remus_depth_sine(kind):
+    """The scenario comment's claim: the 2 m, 50 s depth sine at 1.5 m/s is one REMUS follows
+    (mean depth error below a tenth of the amplitude, no divergence)."""
+    sc = preset("remus_depth")
+    ep = run_episode(sc, plant=PlantOptions(kind=kind, asset=REMUS), weights="W3")
+    assert not ep.diverged, ep.reason
+    m = ep.loops["diving"].metrics
+    assert m.iae / sc.duration < 0.2
+
+
+@pytest.mark.slow
+def test_the_baseline_mpc_turns_remus():
+    ep = run_episode(preset("remus_heading"), plant=PlantOptions(kind="mujoco", asset=REMUS),
+                     weights="W1")
+    assert not ep.diverged, ep.reason
+    m = ep.loops["steering"].metrics
+    assert m.ov < 5.0 and m.iae < 30.0  # % and deg s for a 10 deg step over 30 s
