@@ -94,7 +94,7 @@ def comparison(vehicle: Vehicle | None = None) -> list[dict[str, Any]]:
     ours = baseline_rows(None if nps else vehicle)
     paper = {r["scenario"]: r for r in paper_rows()} if nps else {}
     out = []
-    for name, _, _ in CASES:
+    for name, _, _ in cases_for(None if nps else vehicle):
         if name in paper:
             out.append(paper[name])
         out.extend(r for r in ours if r["scenario"] == name)
