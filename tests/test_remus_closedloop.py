@@ -30,3 +30,17 @@ def test_the_baseline_mpc_turns_remus():
     assert not ep.diverged, ep.reason
     m = ep.loops["steering"].metrics
     assert m.ov < 5.0 and m.iae < 30.0  # % and deg s for a 10 deg step over 30 s
+
+
+@pytest.mark.parametrize("family", [
+    {"family": "weight_buoyancy", "spread": 0.02, "samples": 2},
+    {"family": "coefficients", "spread": 0.1, "samples": 2},
+])
+def test_perturbation_families_the_remus_model_cannot_take_are_clear_errors(family):
+    from auv_mj.errors import InputError
+    from auv_mj.perturbations.families import parse_family
+    from auv_mj.perturbations.sampling import sample_family
+
+    base = PlantOptions(kind="mujoco", asset=load("remus100"))
+    with pytest.raises(InputError, match=f"family {family['family']}"):
+        sample_family(parse_family(family), base, seed=1)

@@ -110,6 +110,9 @@ def _apply(draft: _Draft, spec: FamilySpec, rng: np.random.Generator, prefix: st
         v[f"{prefix}max_factor_deviation"] = float(np.max(np.abs(allf - 1.0))) if allf.size else 0.0
     elif fam == "weight_buoyancy":
         veh = draft.vehicle
+        if not {"weight", "buoyancy"} <= {f.name for f in dataclasses.fields(veh)}:
+            raise InputError(f"family weight_buoyancy: the {type(veh).__name__} vehicle derives its "
+                             "weight and buoyancy from other parameters; perturb those instead")
         which = o["vary"]
         d_b = s * rng.uniform(-1.0, 1.0) if which in ("buoyancy", "both") else 0.0
         d_w = s * rng.uniform(-1.0, 1.0) if which in ("weight", "both") else 0.0
