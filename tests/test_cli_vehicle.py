@@ -114,3 +114,10 @@ def test_bench_plants_of_a_vehicle_and_its_naive_reference(my_vehicle):
 def test_bench_takes_the_vehicle_flag(cli):
     res = cli("bench", "--quick", "--vehicle", "no_such_auv")
     assert res.returncode == 2 and "no_such_auv" in res.stderr
+
+
+def test_bench_refuses_a_model_kind_its_naive_reference_lacks(cli):
+    out = cli("bench", "--quick", "--vehicle", "remus100")
+    assert out.returncode == 2
+    assert "naive reference implements the healey_lienard model only" in out.stderr
+    assert "'remus100'" in out.stderr and len(out.stderr.strip().splitlines()) == 1

@@ -68,8 +68,12 @@ from auv_mj.bench.run import GOALS, run_bench
 from auv_mj.bench.run import machine_info as machine_info
 from auv_mj.bench.run import versions as versions
 from auv_mj.closedloop import baseline_controller, run_episodes
+from auv_mj.errors import InputError
 from auv_mj.outputs import json_text
 from auv_mj.vehicle.loader import Vehicle
+
+#: model kinds the naive reference (:mod:`auv_mj.bench.naive`) reimplements
+NAIVE_MODEL_KINDS = ("healey_lienard",)
 
 __all__ = ["GOALS", "PROFILE_TARGETS", "BenchConfig", "format_table", "run", "run_bench",
            "sample_population"]
@@ -110,7 +114,15 @@ def run(*, json_output: bool = False, quick: bool = False, quiet: bool = False,
         profile_target: str | None = None, scenario: str = "heading",
         vehicle: Vehicle | None = None) -> int:
     """``auv-mj bench``: the arguments come parsed and validated from :mod:`auv_mj.cli` (the one
-    parser; ``python -m auv_mj.bench`` goes through it too). Returns the exit code."""
+    parser; ``python -m auv_mj.bench`` goes through it too). Returns the exit code.
+
+    The naive reference is a plain-Python copy of the ``healey_lienard`` force model (the NPS AUV
+    II) and the scenarios run at 5 m/s: another model kind is refused with an :class:`InputError`.
+    """
+    if vehicle is not None and vehicle.model not in NAIVE_MODEL_KINDS:
+        raise InputError(f"--vehicle {vehicle.source}: the benchmark's naive reference implements "
+                         f"the {', '.join(NAIVE_MODEL_KINDS)} model only; this vehicle's model is "
+                         f"{vehicle.model!r}")
     if profile_target:
         print(profile(profile_target, scenario, vehicle=vehicle))
         return 0
