@@ -41,6 +41,24 @@ def test_perturbation_families_the_remus_model_cannot_take_are_clear_errors(fami
     from auv_mj.perturbations.families import parse_family
     from auv_mj.perturbations.sampling import sample_family
 
-    base = PlantOptions(kind="mujoco", asset=load("remus100"))
+    base = PlantOptions(kind="mujoco", asset=REMUS)
     with pytest.raises(InputError, match=f"family {family['family']}"):
         sample_family(parse_family(family), base, seed=1)
+
+
+def test_a_remus_episode_is_recorded_without_the_nps_model(tmp_path):
+    """The recording draws the NPS AUV II only: another vehicle's episode is recorded (paths,
+    loops, metrics) with a warning event instead of a 3-D model with the wrong fins."""
+    from auv_mj.record import read_recording, record_episodes
+
+    episode = run_episode(preset("remus_heading"), plant=PlantOptions(kind="mujoco", asset=REMUS))
+    assert episode.actuators.shape[1] == 3
+    data = read_recording(record_episodes(tmp_path / "remus.rrd", [episode], names=["remus"]))
+    root = "episodes/remus"
+    assert data.temporal[f"{root}/steering/output"].num_rows == len(episode.t)
+    events = data.temporal[f"{root}/events"]
+    levels = [row[0] for row in events.column("TextLog:level").to_pylist()]
+    texts = [row[0] for row in events.column("TextLog:text").to_pylist()]
+    assert "WARN" in levels
+    assert any("no 3-D vehicle model for this vehicle's actuators" in x for x in texts)
+    assert not any(e.startswith(f"{root}/scene/vehicle") for e in data.static)

@@ -184,9 +184,13 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
     k = len(t)
     steps = np.arange(k)
     reconstructed = ep.pose is None
+    # the 3-D model is the NPS AUV II's (record/geometry.py): drawn only for its actuator layout
+    drawable = ep.actuators is None or np.shape(ep.actuators)[1] == len(ACTUATOR_NAMES)
     if k:
         pose = display_pose(ep, speed=speed, scenario=scenario)
         acts = None if ep.actuators is None else np.asarray(ep.actuators, dtype=float)
+        if not drawable:
+            acts = None  # another vehicle's actuators: no display geometry for them
         if acts is not None:
             fins, rpm = acts[:, :4], acts[:, PROPELLER_COLUMN]
         else:  # linear plant: the fins are where the applied commands put them
@@ -195,7 +199,8 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
                 if p in ep.loops:
                     fins[:, col] = ep.loops[p].applied
             rpm = None
-        log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
+        if drawable:
+            log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
         log_paths(rec, f"{root}/scene", ep, t, steps, pose, color)
 
         for p, lp in ep.loops.items():
@@ -240,6 +245,12 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
              + (" (3D pose: display reconstruction)" if reconstructed else "")]
     levels = ["INFO"]
     ev_t, ev_k = [0.0], [0]
+    if not drawable:
+        texts.append(f"{name}: no 3-D vehicle model for this vehicle's actuators (the recording "
+                     "draws the NPS AUV II only); paths, loops and metrics are recorded")
+        levels.append("WARN")
+        ev_t.append(0.0)
+        ev_k.append(0)
     end_t = float(t[-1]) if k else 0.0
     if ep.diverged:
         at = ep.diverged_at if ep.diverged_at is not None else end_t
@@ -258,7 +269,8 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
     start = (0.0, 0.0, 0.0)
     if k and np.all(np.isfinite(pose[0, :3])):
         start = tuple(float(v) for v in pose[0, :3])
-    return EpisodeLayout(name, root, tuple(ep.loops), ep.actuators is not None, reconstructed,
+    return EpisodeLayout(name, root, tuple(ep.loops), ep.actuators is not None and drawable,
+                         reconstructed,
                          bool(ep.diverged), color, start)  # type: ignore[arg-type]
 
 
