@@ -1,0 +1,300 @@
+"""Findings of the tuned controllers study (issue 11): which family is best nominally, which
+survives which perturbation, and what the offset-free MPC's integral action buys under current.
+
+Reads two folders that code wrote:
+
+* ``TUNING``: an experiment results folder with one sub-folder per variant (``auv-mj run
+  experiments/controllers.yaml``); each variant's ``summary.json`` gives its scenario, plant,
+  speed, the baseline controller's fitness and every tuner's best run (fitness, metrics, gains);
+* ``ROBUSTNESS``: a robustness report (``auv-mj robustness experiments/controllers_robustness.yaml``);
+  its ``summary.json`` gives per study, controller and condition the median / 95th percentile
+  fitness, the per-loop metrics and the fraction of diverged runs.
+
+Writes into ``OUT``: ``findings.json`` (every number below, machine-readable, so ``auv-mj
+findings`` can read the folder), ``controllers_findings.md`` and the tables
+``tables/controllers_nominal.{csv,md}``, ``tables/controllers_survival.{csv,md}``,
+``tables/controllers_current.{csv,md}``.
+
+Definitions (applied here, stated in the findings): a controller *survives* a perturbation
+family when none of its runs under that family diverged and the family's 95th-percentile fitness
+is at most :data:`SURVIVAL_FACTOR` times the controller's fitness on the nominal MuJoCo vehicle.
+Fitness is the protocol's weighted sum (lower is better); IAE in the loop's unit times seconds
+(rad s for heading, m s for depth).
+
+``python -m auv_mj.robustness.controllers TUNING ROBUSTNESS [--out OUT]`` (``OUT`` defaults to
+``ROBUSTNESS``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from auv_mj.errors import InputError
+from auv_mj.report.formatting import fmt
+from auv_mj.robustness.summary import UNPERTURBED, pct_change
+from auv_mj.study.store import write_json_atomic, write_text_atomic
+
+SURVIVAL_FACTOR = 2.0
+NOMINAL_COLUMNS = ("scenario", "speed_m_s", "plant", "family", "tuner", "fitness",
+                   "baseline_fitness", "change_pct", "rank_in_scenario_plant_tuner")
+SURVIVAL_COLUMNS = ("study", "condition", "controller", "family", "tuner", "median_fitness",
+                    "p95_fitness", "nominal_fitness", "p95_over_nominal", "diverged_pct",
+                    "survives", "rank")
+CURRENT_COLUMNS = ("study", "tuner", "loop", "mpc_nominal_IAE", "mpc_current_IAE",
+                   "offset_free_nominal_IAE", "offset_free_current_IAE", "mpc_current_fitness",
+                   "offset_free_current_fitness", "offset_free_vs_mpc_IAE_pct",
+                   "offset_free_vs_mpc_fitness_pct")
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{path}: missing (is this a finished study folder?)") from None
+    except (OSError, json.JSONDecodeError) as e:
+        raise InputError(f"{path}: not readable JSON ({e})") from None
+
+
+def _num(x: Any) -> float | None:
+    """A finite float, else None (JSON has no inf/nan)."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def nominal_rows(tuning_root: str | Path) -> list[dict[str, Any]]:
+    """One row per variant and tuner: the best run's fitness against the variant's baseline."""
+    root = Path(tuning_root)
+    if not root.is_dir():
+        raise InputError(f"{root}: not a folder")
+    rows: list[dict[str, Any]] = []
+    for sub in sorted(p for p in root.iterdir() if (p / "summary.json").exists()):
+        s = _read_json(sub / "summary.json")
+        base = s.get("baseline") or {}
+        for alg, best in sorted((s.get("best_runs") or {}).items()):
+            fit = _num(best.get("best_fitness"))
+            bfit = _num(base.get("fitness"))
+            ch = pct_change(fit, bfit) if fit is not None and bfit is not None else None
+            rows.append({
+                "variant": sub.name, "scenario": s.get("scenario"), "speed_m_s": s.get("speed"),
+                "plant": s.get("plant"),
+                "family": (best.get("best_controller") or {}).get("family", "mpc"),
+                "tuner": alg, "fitness": fit, "baseline_fitness": bfit,
+                "change_pct": _num(ch), "metrics": best.get("metrics"),
+            })
+    if not rows:
+        raise InputError(f"{root}: no variant folder with a summary.json")
+    groups: dict[tuple, list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["scenario"], r["plant"], r["tuner"]), []).append(r)
+    for grp in groups.values():
+        order = sorted(grp, key=lambda r: (math.inf if r["fitness"] is None else r["fitness"],
+                                           r["family"]))
+        for i, r in enumerate(order):
+            r["rank_in_scenario_plant_tuner"] = i + 1
+    return rows
+
+
+def _controller_info(study: Mapping[str, Any], name: str) -> tuple[str, str]:
+    c = study["controllers"][name]
+    family = (c.get("gains") or {}).get("family", "mpc")
+    tuner = (c.get("source") or {}).get("algorithm") or "-"
+    return family, tuner
+
+
+def survival_rows(summary: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """One row per study, perturbed condition and controller (see the module's definition)."""
+    rows: list[dict[str, Any]] = []
+    for sname, study in summary["studies"].items():
+        for cond in summary["conditions"]:
+            for rank, name in enumerate(study["ranking"][cond], start=1):
+                st = study["stats"][name]
+                family, tuner = _controller_info(study, name)
+                nom = st.get("nominal", {}).get("fitness", {}).get("median")
+                med, p95 = st[cond]["fitness"]["median"], st[cond]["fitness"]["p95"]
+                ratio = p95 / nom if nom and nom > 0 and math.isfinite(p95) else None
+                div = st[cond]["diverged"] or 0.0
+                survives = None
+                if cond not in UNPERTURBED:
+                    survives = bool(div == 0 and ratio is not None and ratio <= SURVIVAL_FACTOR)
+                rows.append({
+                    "study": sname, "condition": cond, "controller": name, "family": family,
+                    "tuner": tuner, "median_fitness": _num(med), "p95_fitness": _num(p95),
+                    "nominal_fitness": _num(nom), "p95_over_nominal": _num(ratio),
+                    "diverged_pct": 100.0 * div, "survives": survives, "rank": rank,
+                })
+    return rows
+
+
+def current_rows(summary: Mapping[str, Any], condition: str = "current") -> list[dict[str, Any]]:
+    """Per study, tuner and loop: plain MPC against offset-free MPC under ``condition``."""
+    rows: list[dict[str, Any]] = []
+    if condition not in summary["conditions"]:
+        return rows
+    for sname, study in summary["studies"].items():
+        by: dict[tuple[str, str], str] = {}
+        for name in study["controllers"]:
+            by[_controller_info(study, name)] = name
+        for tuner in sorted({t for _, t in by}):
+            mpc, off = by.get(("mpc", tuner)), by.get(("offset_free_mpc", tuner))
+            if mpc is None or off is None:
+                continue
+            sm, so = study["stats"][mpc], study["stats"][off]
+            for loop in sm[condition]["metrics"]:
+                def iae(st: Mapping[str, Any], cond: str, lp: str = loop) -> float:
+                    return st[cond]["metrics"][lp]["IAE"]["median"]
+                fm, fo = sm[condition]["fitness"]["median"], so[condition]["fitness"]["median"]
+                rows.append({
+                    "study": sname, "tuner": tuner, "loop": loop,
+                    "mpc_nominal_IAE": _num(iae(sm, "nominal")) if "nominal" in sm else None,
+                    "mpc_current_IAE": _num(iae(sm, condition)),
+                    "offset_free_nominal_IAE": _num(iae(so, "nominal")) if "nominal" in so else None,
+                    "offset_free_current_IAE": _num(iae(so, condition)),
+                    "mpc_current_fitness": _num(fm), "offset_free_current_fitness": _num(fo),
+                    "offset_free_vs_mpc_IAE_pct": _num(pct_change(iae(so, condition),
+                                                                  iae(sm, condition))),
+                    "offset_free_vs_mpc_fitness_pct": _num(pct_change(fo, fm)),
+                })
+    return rows
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return fmt(v)
+    return str(v)
+
+
+def _tables(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> tuple[str, str]:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([_cell(r.get(c)) for c in columns])
+    md = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    md += ["| " + " | ".join(_cell(r.get(c)) for c in columns) + " |" for r in rows]
+    return buf.getvalue(), "\n".join(md) + "\n"
+
+
+def _signed(x: float | None) -> str:
+    return "-" if x is None else f"{x:+.1f} %"
+
+
+def findings_text(nominal: Sequence[Mapping[str, Any]], survival: Sequence[Mapping[str, Any]],
+                  current: Sequence[Mapping[str, Any]]) -> str:
+    """``controllers_findings.md``: the three questions answered with numbers from the rows."""
+    lines = ["# Findings: the tuned controllers study", "",
+             "Fitness: the protocol's weighted sum, lower is better. Generated by "
+             "`python -m auv_mj.robustness.controllers`; tables in `tables/controllers_*`.", "",
+             "## Best family nominally (tuning results, best run per tuner)", ""]
+    groups: dict[tuple, list[Mapping[str, Any]]] = {}
+    for r in nominal:
+        groups.setdefault((r["scenario"], r["speed_m_s"], r["plant"], r["tuner"]), []).append(r)
+    for (scen, speed, plant, tuner), grp in sorted(groups.items(), key=lambda kv: tuple(
+            str(k) for k in kv[0])):
+        order = sorted(grp, key=lambda r: r["rank_in_scenario_plant_tuner"])
+        lines.append(f"- {scen} ({speed:g} m/s), {plant} plant, {tuner.upper()}: **{order[0]['family']}**"
+                     " best; " + ", ".join(f"{r['family']} {_cell(r['fitness'])}" for r in order)
+                     + ".")
+    wins: dict[str, int] = {}
+    for grp in groups.values():
+        best = min(grp, key=lambda r: r["rank_in_scenario_plant_tuner"])["family"]
+        wins[best] = wins.get(best, 0) + 1
+    lines += ["", "Families ranked first, out of " + f"{len(groups)} (scenario, plant, tuner) "
+              "cells: " + ", ".join(f"{f} {n}" for f, n in sorted(wins.items(),
+                                                                   key=lambda kv: -kv[1])) + ".",
+              ""]
+    lines += ["## Which controller survives which perturbation (MuJoCo-tuned controllers)", "",
+              f"Survives: no diverged run and a 95th-percentile fitness at most "
+              f"{SURVIVAL_FACTOR:g}x the controller's nominal-vehicle fitness.", ""]
+    pert = [r for r in survival if r["survives"] is not None]
+    by_cond: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
+    for r in pert:
+        by_cond.setdefault((r["study"], r["condition"]), []).append(r)
+    for (study, cond), grp in by_cond.items():
+        first = min(grp, key=lambda r: r["rank"])
+        ok = [r["controller"] for r in grp if r["survives"]]
+        lines.append(f"- {study}, {cond}: first **{first['controller']}** (median "
+                     f"{_cell(first['median_fitness'])}); survive {len(ok)} of {len(grp)}"
+                     + (f" ({', '.join(ok)})" if ok and len(ok) < len(grp) else "")
+                     + (f"; fail: {', '.join(r['controller'] for r in grp if not r['survives'])}"
+                        if len(ok) < len(grp) else "") + ".")
+    fam_total: dict[str, list[int]] = {}
+    for r in pert:
+        t = fam_total.setdefault(r["family"], [0, 0])
+        t[0] += bool(r["survives"])
+        t[1] += 1
+    lines += ["", "Survived (family: cases survived of cases): " + ", ".join(
+        f"{f} {a} of {n}" for f, (a, n) in sorted(fam_total.items())) + ".", ""]
+    lines += ["## What integral action buys under current (offset-free MPC vs plain MPC)", ""]
+    if not current:
+        lines.append("No current condition with both an mpc and an offset_free_mpc controller.")
+    for r in current:
+        lines.append(f"- {r['study']}, {r['tuner'].upper()}, {r['loop']}: median IAE under current "
+                     f"mpc {_cell(r['mpc_current_IAE'])} (nominal {_cell(r['mpc_nominal_IAE'])}), "
+                     f"offset-free {_cell(r['offset_free_current_IAE'])} (nominal "
+                     f"{_cell(r['offset_free_nominal_IAE'])}): "
+                     f"{_signed(r['offset_free_vs_mpc_IAE_pct'])} IAE, "
+                     f"{_signed(r['offset_free_vs_mpc_fitness_pct'])} fitness for the offset-free "
+                     "MPC.")
+    if current:
+        better = sum(1 for r in current if (r["offset_free_vs_mpc_IAE_pct"] or 0) < 0)
+        lines += ["", f"The offset-free MPC has the lower median IAE under current in {better} of "
+                  f"{len(current)} (study, tuner, loop) cases."]
+    return "\n".join(lines) + "\n"
+
+
+def write_controllers_findings(tuning_root: str | Path, robustness_root: str | Path,
+                               out: str | Path | None = None) -> dict[str, Any]:
+    """Write findings.json, controllers_findings.md and the tables into ``out``; return the json."""
+    rob = Path(robustness_root)
+    summary = _read_json(rob / "summary.json")
+    if "studies" not in summary or "conditions" not in summary:
+        raise InputError(f"{rob / 'summary.json'}: not a robustness report summary")
+    out = Path(out) if out is not None else rob
+    nominal, survival = nominal_rows(tuning_root), survival_rows(summary)
+    current = current_rows(summary)
+    result = {"kind": "controllers", "tuning": str(tuning_root), "robustness": str(rob),
+              "survival_factor": SURVIVAL_FACTOR,
+              "nominal": [{k: v for k, v in r.items() if k != "metrics"} for r in nominal],
+              "survival": survival, "current": current}
+    for stem, rows, cols in (("controllers_nominal", nominal, NOMINAL_COLUMNS),
+                             ("controllers_survival", survival, SURVIVAL_COLUMNS),
+                             ("controllers_current", current, CURRENT_COLUMNS)):
+        csv_text, md_text = _tables(rows, cols)
+        write_text_atomic(out / "tables" / f"{stem}.csv", csv_text)
+        write_text_atomic(out / "tables" / f"{stem}.md", md_text)
+    write_text_atomic(out / "controllers_findings.md", findings_text(nominal, survival, current))
+    write_json_atomic(out / "findings.json", result)
+    return result
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m auv_mj.robustness.controllers",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("tuning", help="results folder of experiments/controllers.yaml")
+    ap.add_argument("robustness", help="results folder of experiments/controllers_robustness.yaml")
+    ap.add_argument("--out", help="output folder (default: the robustness folder)")
+    a = ap.parse_args(argv)
+    try:
+        write_controllers_findings(a.tuning, a.robustness, a.out)
+    except InputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
