@@ -2,8 +2,8 @@
 # the baseline parameters of every built-in family (mpc, offset_free_mpc, lqr, pid; the values are
 # each family's baseline, `auv_mj.closedloop.families.get_family(NAME).baseline(PLANE)`) through the
 # robustness conditions. `auv-mj robustness experiments/controllers_quick.yaml`.
-# Not tuned: the tuned comparison of the issue (every family tuned by IBKA and CMA-ES) is not
-# shipped yet.
+# Not tuned: the tuned comparison (every family tuned by IBKA and CMA-ES) is
+# experiments/controllers.yaml then experiments/controllers_robustness.yaml.
 name: controllers_quick
 description: >
   Heading step and feasible depth sine at 5 m/s; the baseline mpc, offset_free_mpc, lqr and pid;

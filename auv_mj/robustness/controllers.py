@@ -18,8 +18,8 @@ findings`` can read the folder), ``controllers_findings.md`` and the tables
 Definitions (applied here, stated in the findings): a controller *survives* a perturbation
 family when none of its runs under that family diverged and the family's 95th-percentile fitness
 is at most :data:`SURVIVAL_FACTOR` times the controller's fitness on the nominal MuJoCo vehicle.
-Fitness is the protocol's weighted sum (lower is better); IAE in the loop's unit times seconds
-(rad s for heading, m s for depth).
+Fitness is the protocol's weighted sum (lower is better); IAE is the metrics module's (README,
+"Metrics").
 
 ``python -m auv_mj.robustness.controllers TUNING ROBUSTNESS [--out OUT]`` (``OUT`` defaults to
 ``ROBUSTNESS``).
