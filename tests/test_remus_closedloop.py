@@ -35,6 +35,7 @@ def test_the_baseline_mpc_turns_remus():
 @pytest.mark.parametrize("family", [
     {"family": "weight_buoyancy", "spread": 0.02, "samples": 2},
     {"family": "coefficients", "spread": 0.1, "samples": 2},
+    {"family": "fin_servo", "spread": 1.0, "samples": 2},
 ])
 def test_perturbation_families_the_remus_model_cannot_take_are_clear_errors(family):
     from auv_mj.errors import InputError

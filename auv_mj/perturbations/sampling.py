@@ -141,6 +141,9 @@ def _apply(draft: _Draft, spec: FamilySpec, rng: np.random.Generator, prefix: st
         v[f"{prefix}noise_level"] = s
         v[f"{prefix}noise_seed"] = draft.noise_seed
     elif fam == "fin_servo":
+        if not draft.vehicle.fin_time_constant > 0.0:
+            raise InputError("family fin_servo: the vehicle's fins have no servo lag to slow down "
+                             "(fin_time_constant 0); give the vehicle file a lag first")
         factor = 1.0 + s * rng.uniform(0.0, 1.0)
         tau = draft.vehicle.fin_time_constant * factor
         draft.vehicle = dataclasses.replace(draft.vehicle, fin_time_constant=tau)
