@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
-from auv_mj.closedloop import PlantOptions, run_episode
+from auv_mj.closedloop import MPCOptions, PlantOptions, run_episode
+from auv_mj.closedloop.episode import mpc_model
+from auv_mj.closedloop.families import get_family
+from auv_mj.closedloop.options import baseline_controller
 from auv_mj.scenarios import preset
 from auv_mj.vehicle import load
 
@@ -30,6 +34,62 @@ def test_the_baseline_mpc_turns_remus():
     assert not ep.diverged, ep.reason
     m = ep.loops["steering"].metrics
     assert m.ov < 5.0 and m.iae < 30.0  # % and deg s for a 10 deg step over 30 s
+
+
+FAMILIES = ["mpc", "lqr", "pid", "offset_free_mpc"]
+
+
+@pytest.mark.parametrize("kind", ["linear", "mujoco"])
+@pytest.mark.parametrize("family", FAMILIES)
+def test_every_family_baseline_turns_remus(family, kind):
+    """Each built-in family's baseline on the 10 deg heading step: no divergence and, at 30 s, a
+    heading error below 1 deg (a tenth of the step; the PID's slow 0.05 /s integrator leaves
+    ~0.4 deg, the model-based families ~0.002 deg). A rudder of the wrong sign turns away."""
+    sc = preset("remus_heading")
+    ep = run_episode(sc, baseline_controller(sc, family), plant=PlantOptions(kind=kind, asset=REMUS))
+    assert not ep.diverged, ep.reason
+    loop = ep.loops["steering"]
+    assert loop.unit == "deg"
+    assert abs(loop.reference[-1] - loop.output[-1]) < 1.0
+    assert np.abs(loop.output).max() < 12.0  # no large overshoot either (the step is 10 deg)
+
+
+@pytest.mark.parametrize("kind", ["linear", "mujoco"])
+@pytest.mark.parametrize("family", FAMILIES)
+def test_every_family_baseline_follows_the_remus_depth_sine(family, kind):
+    """Each family's baseline on the 2 m depth sine: no divergence and a depth IAE below half
+    the do-nothing one (the vehicle held at the start depth: the integral of |z_ref - z_ref(0)|,
+    127 m s for this sine). Measured: mpc ~8, lqr ~22, pid ~49 m s."""
+    sc = preset("remus_depth")
+    ep = run_episode(sc, baseline_controller(sc, family), plant=PlantOptions(kind=kind, asset=REMUS))
+    assert not ep.diverged, ep.reason
+    loop = ep.loops["diving"]
+    do_nothing = float(np.abs(loop.reference - loop.reference[0]).sum() * sc.ts)
+    assert do_nothing > 100.0
+    assert loop.metrics.iae < 0.5 * do_nothing
+
+
+def test_pid_and_lqr_take_the_rudder_sign_from_the_linear_model():
+    """REMUS's rudder turns the other way from the NPS AUV II's (positive rudder: positive yaw
+    rate for REMUS, negative for the NPS AUV II, in their linear models); the PID's sign and the
+    LQR gain follow, and both closed loops on the model are stable."""
+    opts = MPCOptions()
+    nps = mpc_model("steering", 1.5, "analytic", 0.1, None)
+    remus = mpc_model("steering", 1.5, "numeric", 0.1, REMUS)
+    r_index = 1  # steering states (v, r, psi)
+    assert nps.Bd[r_index, 0] < 0 < remus.Bd[r_index, 0]
+    signs, psi_gains = [], []
+    for model in (nps, remus):
+        pid = get_family("pid")
+        lqr = get_family("lqr")
+        signs.append(pid.build(model, pid.make("steering", pid.baseline("steering")), opts,
+                               "steering").sign)
+        k = lqr.build(model, lqr.make("steering", lqr.baseline("steering")), opts, "steering").gain
+        psi_gains.append(float(k[0, 2]))
+        closed = model.Ad - model.Bd @ k
+        assert max(abs(np.linalg.eigvals(closed))) < 1.0
+    assert signs == [-1.0, 1.0]
+    assert psi_gains[0] < 0 < psi_gains[1]
 
 
 @pytest.mark.parametrize("family", [
