@@ -22,7 +22,7 @@ def test_shipped_configs_load():
     from pathlib import Path
 
     for path in sorted(Path("experiments").glob("*.yaml")):
-        if path.name.startswith(("robustness", "controllers")):
+        if path.name.startswith(("robustness", "controllers", "remus_robustness")):
             continue  # robustness study configs (auv-mj robustness), another schema
         cfgs = load_config(path)
         assert cfgs, path
