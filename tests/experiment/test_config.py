@@ -22,7 +22,8 @@ def test_shipped_configs_load():
     from pathlib import Path
 
     for path in sorted(Path("experiments").glob("*.yaml")):
-        if path.name.startswith(("robustness", "controllers_quick", "controllers_robustness")):
+        if path.name.startswith(("robustness", "controllers_quick", "controllers_robustness",
+                                 "remus_robustness")):
             continue  # robustness study configs (auv-mj robustness), another schema
         cfgs = load_config(path)
         assert cfgs, path
