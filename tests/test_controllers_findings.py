@@ -98,3 +98,44 @@ def test_bad_folder_is_a_clear_error(folders: tuple[Path, Path], tmp_path: Path,
     assert main([str(tuning), str(tmp_path / "nowhere")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "summary.json" in err[0]
+
+
+def _runs(root: Path, name: str, alg: str, fits: list[float]) -> None:
+    d = root / name / "runs" / alg
+    d.mkdir(parents=True)
+    for i, f in enumerate(fits):
+        (d / f"run_{i:03d}.json").write_text(json.dumps({"run": i, "seed": 1000 + i,
+                                                         "best_fitness": f}))
+
+
+def test_families_ranked_by_median_over_runs_with_paired_tests(tmp_path: Path) -> None:
+    """Six seed-paired runs per family, chosen so the answer is known by hand: mpc runs 10..15
+    (median 12.5); lqr = mpc + (1..6): median 16, every pair worse -> exact two-sided Wilcoxon
+    p = 2/64; pid = mpc + (1, 2, 3, 4, 5, -6): median 14, W- = 6, 14 of the 64 sign patterns
+    have W <= 6 -> p = 28/64. Holm over the two: 2 x 2/64 = 0.0625 and max(0.0625, 0.4375).
+    pid's best run (9) beats mpc's (10): ranking by the best run would put pid first."""
+    tuning, rob = tmp_path / "tuning", tmp_path / "rob"
+    mpc = [10.0, 11.0, 12.0, 13.0, 14.0, 15.0]
+    for fam, add in (("mpc", [0.0] * 6), ("lqr", [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]),
+                     ("pid", [1.0, 2.0, 3.0, 4.0, 5.0, -6.0])):
+        fits = [m + a for m, a in zip(mpc, add, strict=True)]
+        _variant(tuning, f"heading_mujoco_{fam}", fam, {"ibka": min(fits)}, 100.0)
+        _runs(tuning, f"heading_mujoco_{fam}", "ibka", fits)
+    rob.mkdir()
+    (rob / "summary.json").write_text(json.dumps({"conditions": [], "studies": {}}))
+    res = write_controllers_findings(tuning, rob, tmp_path / "out")
+    nom = {r["family"]: r for r in res["nominal"]}
+    assert {f: nom[f]["median_fitness"] for f in nom} == {"mpc": 12.5, "lqr": 16.0, "pid": 14.0}
+    assert {f: nom[f]["rank_in_scenario_plant_tuner"] for f in nom} == {"mpc": 1, "pid": 2,
+                                                                         "lqr": 3}
+    assert nom["pid"]["fitness"] == 9.0 and all(r["runs"] == 6 for r in nom.values())
+    tests = {t["family"]: t for t in res["family_tests"]}
+    assert set(tests) == {"lqr", "pid"} and all(t["best_family"] == "mpc" for t in tests.values())
+    assert tests["lqr"]["p_value"] == pytest.approx(2 / 64)
+    assert tests["pid"]["p_value"] == pytest.approx(28 / 64)
+    assert tests["lqr"]["p_holm"] == pytest.approx(0.0625)
+    assert tests["pid"]["p_holm"] == pytest.approx(28 / 64)
+    assert tests["lqr"]["n_pairs"] == 6 and tests["lqr"]["median_difference"] == pytest.approx(3.5)
+    text = (tmp_path / "out" / "controllers_findings.md").read_text()
+    assert "Holm-adjusted p < 0.05: 0 of 2" in text
+    assert (tmp_path / "out" / "tables" / "controllers_family_tests.csv").exists()

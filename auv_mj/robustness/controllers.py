@@ -6,6 +6,8 @@ Reads two folders that code wrote:
 * ``TUNING``: an experiment results folder with one sub-folder per variant (``auv-mj run
   experiments/controllers.yaml``); each variant's ``summary.json`` gives its scenario, plant,
   speed, the baseline controller's fitness and every tuner's best run (fitness, metrics, gains);
+  its ``runs/<tuner>/run_*.json`` give every run's best fitness and seed (a variant without them
+  counts its best run as its only run);
 * ``ROBUSTNESS``: a robustness report (``auv-mj robustness experiments/controllers_robustness.yaml``);
   its ``summary.json`` gives per study, controller and condition the median / 95th percentile
   fitness, the per-loop metrics and the fraction of diverged runs.
@@ -13,13 +15,16 @@ Reads two folders that code wrote:
 Writes into ``OUT``: ``findings.json`` (every number below, machine-readable, so ``auv-mj
 findings`` can read the folder), ``controllers_findings.md`` and the tables
 ``tables/controllers_nominal.{csv,md}``, ``tables/controllers_survival.{csv,md}``,
-``tables/controllers_current.{csv,md}``.
+``tables/controllers_current.{csv,md}``, ``tables/controllers_family_tests.{csv,md}``.
 
 Definitions (applied here, stated in the findings): a controller *survives* a perturbation
 family when none of its runs under that family diverged and the family's 95th-percentile fitness
 is at most :data:`SURVIVAL_FACTOR` times the controller's fitness on the nominal MuJoCo vehicle.
 Fitness is the protocol's weighted sum (lower is better); IAE is the metrics module's (README,
-"Metrics").
+"Metrics"). Families are ranked nominally by the median over a tuner's runs of the runs' best
+fitness; the first-ranked family of a (scenario, speed, plant, tuner) cell is compared with every
+other family of the cell by a two-sided Wilcoxon signed-rank test on the runs paired by seed (the
+runner gives run ``i`` of every variant the same seed), Holm-adjusted over the cell's comparisons.
 
 ``python -m auv_mj.robustness.controllers TUNING ROBUSTNESS [--out OUT]`` (``OUT`` defaults to
 ``ROBUSTNESS``).
@@ -39,12 +44,15 @@ from typing import Any
 
 from auv_mj.errors import InputError
 from auv_mj.report.formatting import fmt
+from auv_mj.report.stats import holm, signed_rank_test
 from auv_mj.robustness.summary import UNPERTURBED, pct_change
 from auv_mj.study.store import write_json_atomic, write_text_atomic
 
 SURVIVAL_FACTOR = 2.0
-NOMINAL_COLUMNS = ("scenario", "speed_m_s", "plant", "family", "tuner", "fitness",
-                   "baseline_fitness", "change_pct", "rank_in_scenario_plant_tuner")
+NOMINAL_COLUMNS = ("scenario", "speed_m_s", "plant", "family", "tuner", "runs", "median_fitness",
+                   "fitness", "baseline_fitness", "change_pct", "rank_in_scenario_plant_tuner")
+FAMILY_TEST_COLUMNS = ("scenario", "speed_m_s", "plant", "tuner", "best_family", "family",
+                       "n_pairs", "median_difference", "p_value", "p_holm")
 SURVIVAL_COLUMNS = ("study", "condition", "controller", "family", "tuner", "median_fitness",
                     "p95_fitness", "nominal_fitness", "p95_over_nominal", "diverged_pct",
                     "survives", "rank")
@@ -71,8 +79,28 @@ def _num(x: Any) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def _median(values: Sequence[float | None]) -> float | None:
+    """Median with None (diverged / non-finite) as worse than every number; None if it is one."""
+    xs = sorted(math.inf if v is None else v for v in values)
+    if not xs:
+        return None
+    n = len(xs)
+    m = xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
+    return _num(m)
+
+
+def run_fitness(variant_dir: Path, tuner: str) -> dict[Any, float | None]:
+    """Every run of ``tuner`` in a variant folder: seed -> the run's best fitness (empty if none)."""
+    out: dict[Any, float | None] = {}
+    for path in sorted((variant_dir / "runs" / tuner).glob("run_*.json")):
+        r = _read_json(path)
+        out[r.get("seed", path.stem)] = _num(r.get("best_fitness"))
+    return out
+
+
 def nominal_rows(tuning_root: str | Path) -> list[dict[str, Any]]:
-    """One row per variant and tuner: the best run's fitness against the variant's baseline."""
+    """One row per variant and tuner: the median over runs and the best run's fitness against the
+    variant's baseline; ranked within (scenario, plant, tuner) by the median over runs."""
     root = Path(tuning_root)
     if not root.is_dir():
         raise InputError(f"{root}: not a folder")
@@ -84,12 +112,14 @@ def nominal_rows(tuning_root: str | Path) -> list[dict[str, Any]]:
             fit = _num(best.get("best_fitness"))
             bfit = _num(base.get("fitness"))
             ch = pct_change(fit, bfit) if fit is not None and bfit is not None else None
+            per_seed = run_fitness(sub, alg) or {None: fit}
             rows.append({
                 "variant": sub.name, "scenario": s.get("scenario"), "speed_m_s": s.get("speed"),
                 "plant": s.get("plant"),
                 "family": (best.get("best_controller") or {}).get("family", "mpc"),
-                "tuner": alg, "fitness": fit, "baseline_fitness": bfit,
-                "change_pct": _num(ch), "metrics": best.get("metrics"),
+                "tuner": alg, "runs": len(per_seed), "median_fitness": _median(list(per_seed.values())),
+                "fitness": fit, "baseline_fitness": bfit,
+                "change_pct": _num(ch), "metrics": best.get("metrics"), "run_fitness": per_seed,
             })
     if not rows:
         raise InputError(f"{root}: no variant folder with a summary.json")
@@ -97,10 +127,39 @@ def nominal_rows(tuning_root: str | Path) -> list[dict[str, Any]]:
     for r in rows:
         groups.setdefault((r["scenario"], r["plant"], r["tuner"]), []).append(r)
     for grp in groups.values():
-        order = sorted(grp, key=lambda r: (math.inf if r["fitness"] is None else r["fitness"],
-                                           r["family"]))
+        order = sorted(grp, key=lambda r: (
+            math.inf if r["median_fitness"] is None else r["median_fitness"], r["family"]))
         for i, r in enumerate(order):
             r["rank_in_scenario_plant_tuner"] = i + 1
+    return rows
+
+
+def family_tests(nominal: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Per (scenario, speed, plant, tuner) cell: the first-ranked family against every other family,
+    Wilcoxon signed-rank on the runs of common seeds (``median_difference`` = other - best: > 0
+    means the best family is better), p-values Holm-adjusted over the cell's comparisons."""
+    groups: dict[tuple, list[Mapping[str, Any]]] = {}
+    for r in nominal:
+        groups.setdefault((r["scenario"], r["speed_m_s"], r["plant"], r["tuner"]), []).append(r)
+    rows: list[dict[str, Any]] = []
+    for (scen, speed, plant, tuner), grp in sorted(groups.items(), key=lambda kv: tuple(
+            str(k) for k in kv[0])):
+        order = sorted(grp, key=lambda r: r["rank_in_scenario_plant_tuner"])
+        best, cell = order[0], []
+        for other in order[1:]:
+            seeds = sorted(set(best["run_fitness"]) & set(other["run_fitness"]) - {None}, key=str)
+            x = [math.inf if best["run_fitness"][s] is None else best["run_fitness"][s] for s in seeds]
+            y = [math.inf if other["run_fitness"][s] is None else other["run_fitness"][s]
+                 for s in seeds]
+            t = signed_rank_test(x, y)
+            cell.append({"scenario": scen, "speed_m_s": speed, "plant": plant, "tuner": tuner,
+                         "best_family": best["family"], "family": other["family"],
+                         "n_pairs": t["n_pairs"], "median_difference": _num(t["median_difference"]),
+                         "p_value": _num(t["p_value"])})
+        for r, p in zip(cell, holm([math.nan if r["p_value"] is None else r["p_value"]
+                                    for r in cell]), strict=True):
+            r["p_holm"] = _num(p)
+        rows += cell
     return rows
 
 
@@ -193,20 +252,31 @@ def _signed(x: float | None) -> str:
 
 
 def findings_text(nominal: Sequence[Mapping[str, Any]], survival: Sequence[Mapping[str, Any]],
-                  current: Sequence[Mapping[str, Any]]) -> str:
+                  current: Sequence[Mapping[str, Any]],
+                  tests: Sequence[Mapping[str, Any]] = ()) -> str:
     """``controllers_findings.md``: the three questions answered with numbers from the rows."""
     lines = ["# Findings: the tuned controllers study", "",
              "Fitness: the protocol's weighted sum, lower is better. Generated by "
              "`python -m auv_mj.robustness.controllers`; tables in `tables/controllers_*`.", "",
-             "## Best family nominally (tuning results, best run per tuner)", ""]
+             "## Best family nominally (tuning results, median over each tuner's runs)", "",
+             "Per cell: each family's median over runs of the runs' best fitness (runs, best run); "
+             "the first family against each other one by a two-sided Wilcoxon signed-rank test "
+             "on the seed-paired runs, Holm-adjusted within the cell.", ""]
+    by_cell: dict[tuple, list[Mapping[str, Any]]] = {}
+    for t in tests:
+        by_cell.setdefault((t["scenario"], t["speed_m_s"], t["plant"], t["tuner"]), []).append(t)
     groups: dict[tuple, list[Mapping[str, Any]]] = {}
     for r in nominal:
         groups.setdefault((r["scenario"], r["speed_m_s"], r["plant"], r["tuner"]), []).append(r)
     for (scen, speed, plant, tuner), grp in sorted(groups.items(), key=lambda kv: tuple(
             str(k) for k in kv[0])):
         order = sorted(grp, key=lambda r: r["rank_in_scenario_plant_tuner"])
+        cmp = by_cell.get((scen, speed, plant, tuner), [])
         lines.append(f"- {scen} ({speed:g} m/s), {plant} plant, {tuner.upper()}: **{order[0]['family']}**"
-                     " best; " + ", ".join(f"{r['family']} {_cell(r['fitness'])}" for r in order)
+                     " best; " + ", ".join(f"{r['family']} {_cell(r['median_fitness'])} "
+                                           f"({r['runs']}, {_cell(r['fitness'])})" for r in order)
+                     + ("; vs " + ", ".join(f"{t['family']} p_holm {_cell(t['p_holm'])} "
+                                            f"(n {t['n_pairs']})" for t in cmp) if cmp else "")
                      + ".")
     wins: dict[str, int] = {}
     for grp in groups.values():
@@ -216,6 +286,11 @@ def findings_text(nominal: Sequence[Mapping[str, Any]], survival: Sequence[Mappi
               "cells: " + ", ".join(f"{f} {n}" for f, n in sorted(wins.items(),
                                                                    key=lambda kv: -kv[1])) + ".",
               ""]
+    if tests:
+        sig = [t for t in tests if t["p_holm"] is not None and t["p_holm"] < 0.05]
+        least = min((t["p_value"] for t in tests if t["p_value"] is not None), default=None)
+        lines += [f"Comparisons with Holm-adjusted p < 0.05: {len(sig)} of {len(tests)} "
+                  f"(smallest unadjusted p {_cell(least)}).", ""]
     lines += ["## Which controller survives which perturbation (MuJoCo-tuned controllers)", "",
               f"Survives: no diverged run and a 95th-percentile fitness at most "
               f"{SURVIVAL_FACTOR:g}x the controller's nominal-vehicle fitness.", ""]
@@ -265,18 +340,20 @@ def write_controllers_findings(tuning_root: str | Path, robustness_root: str | P
         raise InputError(f"{rob / 'summary.json'}: not a robustness report summary")
     out = Path(out) if out is not None else rob
     nominal, survival = nominal_rows(tuning_root), survival_rows(summary)
-    current = current_rows(summary)
+    current, tests = current_rows(summary), family_tests(nominal)
     result = {"kind": "controllers", "tuning": str(tuning_root), "robustness": str(rob),
               "survival_factor": SURVIVAL_FACTOR,
-              "nominal": [{k: v for k, v in r.items() if k != "metrics"} for r in nominal],
-              "survival": survival, "current": current}
+              "nominal": [{k: v for k, v in r.items() if k not in ("metrics", "run_fitness")}
+                          for r in nominal],
+              "family_tests": tests, "survival": survival, "current": current}
     for stem, rows, cols in (("controllers_nominal", nominal, NOMINAL_COLUMNS),
+                             ("controllers_family_tests", tests, FAMILY_TEST_COLUMNS),
                              ("controllers_survival", survival, SURVIVAL_COLUMNS),
                              ("controllers_current", current, CURRENT_COLUMNS)):
         csv_text, md_text = _tables(rows, cols)
         write_text_atomic(out / "tables" / f"{stem}.csv", csv_text)
         write_text_atomic(out / "tables" / f"{stem}.md", md_text)
-    write_text_atomic(out / "controllers_findings.md", findings_text(nominal, survival, current))
+    write_text_atomic(out / "controllers_findings.md", findings_text(nominal, survival, current, tests))
     write_json_atomic(out / "findings.json", result)
     return result
 
