@@ -4,10 +4,12 @@
 # 4 scenarios x 2 plants x 4 families = 32 variants. Part 2 puts the MuJoCo-tuned controllers
 # through the robustness families (experiments/controllers_robustness.yaml).
 #   nice -n 5 auv-mj run experiments/controllers.yaml --out results/controllers --resume
-# Size: pop_size 6, 24 evaluations (4 generations), 1 run per algorithm and variant: far below the paper's
-# budget (pop 30, 100 iterations, 30 runs). It is a comparison of the families at an equal small budget, sized to
-# finish in ~8 min wall on 2 cores (timed first: the costliest variant, MuJoCo depth_feasible offset_free_mpc,
-# IBKA + CMA-ES at 12 evaluations each, 24 s wall with --workers 2). One run: no significance tests.
+# Size: pop_size 6, 24 evaluations (4 generations), 3 runs per algorithm and variant (run i of every variant
+# has the same seed, so runs pair across families): far below the paper's budget (pop 30, 100 iterations,
+# 30 runs). It is a comparison of the families at an equal small budget. Wall on 2 shared cores: run 0
+# 5 min 51 s, runs 1-2 (`--runs 3 --resume`, keeps run 0) 12 min 33 s (timed first: the costliest
+# variant, MuJoCo depth_feasible offset_free_mpc, IBKA + CMA-ES at 12 evaluations each, 24 s wall with
+# --workers 2). Three runs: the findings' paired Wilcoxon tests cannot go below p = 0.25.
 name: controllers
 description: >
   Every controller family tuned by IBKA and CMA-ES at equal evaluations; heading step and feasible
@@ -19,7 +21,7 @@ search:
   coords: log
 algorithms: [ibka, cmaes]
 budget: {pop_size: 6, evaluations: 24}
-runs: 1
+runs: 3
 seed: 2025
 outputs: {figures: true, rerun: false}
 variants:

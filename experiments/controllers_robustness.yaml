@@ -5,7 +5,7 @@
 # offset-free MPC's integral action buys against the plain MPC.
 #   nice -n 5 auv-mj robustness experiments/controllers_robustness.yaml --out results/controllers_robustness
 # Size: 3 samples per family (6 families) + the linear plant + the nominal vehicle = 20 episodes per
-# controller, 32 controllers (4 scenarios x 4 families x IBKA/CMA-ES) = 640 episodes, ~8 min wall on 2 cores.
+# controller, 32 controllers (4 scenarios x 4 families x IBKA/CMA-ES best run) = 640 episodes, 70 s wall on 2 cores.
 # Few samples: a screen of which family breaks where, not a distribution.
 name: controllers_robustness
 description: >
