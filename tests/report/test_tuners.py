@@ -127,24 +127,9 @@ def test_read_at_budget_on_a_hand_made_run() -> None:
     assert budgets[10][1]["read_from_budget"] == 20
 
 
-READ = """\
-name: tiny_tuners
-scenario: {preset: heading_design, duration: 4}
-plant: {kind: linear}
-weights: W1
-search:
-  coords: log
-algorithms: [ibka, tpe, gp, random]
-budget: {pop_size: 4, evaluations: 16}
-runs: 3
-seed: 11
-outputs: {figures: false, rerun: false}
-variants:
-  h_12:
-    algorithms: [ibka]
-    budget: {pop_size: 4, evaluations: 12}
-  h_16: {}
-"""
+# TINY with the budget-independent tuners dropped from the smaller budget (read from h_16 instead)
+READ = TINY.replace("  h_12:\n    budget:", "  h_12:\n    algorithms: [ibka]\n    budget:")
+assert READ != TINY
 
 
 def test_reading_budget_independent_tuners_at_a_smaller_budget_changes_no_number(
