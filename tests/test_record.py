@@ -14,10 +14,12 @@ from auv_mj.closedloop import PlantOptions, run_episode
 from auv_mj.errors import InputError
 from auv_mj.record import (
     ViewerUnavailable,
+    CONVERGENCE_APPLICATION_ID,
     build_blueprint,
     display_pose,
     log_episodes,
     read_recording,
+    record,
     record_convergence,
     record_episodes,
     vehicle_geometry,
@@ -155,7 +157,9 @@ def test_mujoco_episode_series(recording, ep_mujoco):
                                ep_mujoco.actuators[:, 4])
     assert np.abs(_scalars(recording, f"{root}/actuators/delta_r")).max() > 5.0  # deg, not rad
     style = recording.static[f"{root}/steering/output"]
-    assert style["SeriesLines:names"] == ["hdg_mujoco: psi (deg)"]
+    assert style["SeriesLines:names"] == ["hdg_mujoco"]  # the view title names psi and its unit
+    assert recording.static[f"{root}/steering/reference"]["SeriesLines:names"] == \
+        ["reference (heading)"]
 
 
 def test_mujoco_episode_vehicle_pose_and_fins(recording, ep_mujoco):
@@ -182,11 +186,25 @@ def test_mujoco_episode_vehicle_pose_and_fins(recording, ep_mujoco):
     np.testing.assert_allclose(Rotation.from_quat(stern).as_rotvec(),
                                np.outer(ep_mujoco.actuators[:, 1], [0.0, 1.0, 0.0]), atol=1e-6)
     assert recording.temporal[f"{veh}/propeller"].num_rows == k  # spins on the MuJoCo plant
-    # path, growing trail, heading reference arrow
-    path = recording.static["episodes/hdg_mujoco/scene/path"]["LineStrips3D:strips"][0]
-    np.testing.assert_allclose(path, ep_mujoco.pose[:, :3], rtol=1e-6, atol=1e-4)
+    # the trail (path so far) and the path ahead meet at the vehicle and never overlap
+    xyz = ep_mujoco.pose[:, :3]
     trail = recording.column("episodes/hdg_mujoco/scene/trail", "LineStrips3D:strips")
-    np.testing.assert_allclose(trail[-1][0][-1], ep_mujoco.pose[-1, :3], rtol=1e-6, atol=1e-4)
+    ahead = recording.column("episodes/hdg_mujoco/scene/path", "LineStrips3D:strips")
+    assert len(trail) == len(ahead) > 1
+    np.testing.assert_allclose(ahead[0][0], xyz[np.unique(np.linspace(0, k - 1, 100).round()
+                                                          .astype(int))], rtol=1e-6, atol=1e-4)
+    def sample(points):  # the samples the strip's points are at (the vehicle moves: unique)
+        d = np.linalg.norm(np.asarray(points)[:, None, :] - xyz[None, :, :], axis=2)
+        assert d.min(axis=1).max() < 1e-3
+        return d.argmin(axis=1)
+
+    for past, future in zip(trail, ahead):
+        before, after = sample(past[0]), sample(future[0])
+        assert before[-1] == after[0]  # they meet at the vehicle...
+        assert before.max() <= after.min()  # ...and share no segment
+        assert after[-1] == k - 1
+    np.testing.assert_allclose(trail[-1][0][-1], xyz[-1], rtol=1e-6, atol=1e-4)
+    np.testing.assert_allclose(ahead[-1][0][0], xyz[-1], rtol=1e-6, atol=1e-4)
     arrows = _vec(recording, "episodes/hdg_mujoco/scene/heading_reference", "Arrows3D:vectors")
     psi_ref = np.radians(ep_mujoco.loops["steering"].reference)
     np.testing.assert_allclose(np.arctan2(arrows[:, 1], arrows[:, 0]), psi_ref, atol=1e-6)
@@ -309,9 +327,13 @@ def _check_convergence(data):
     pso = data.temporal["convergence/pso/run0/population"].column(S).to_pylist()
     assert [len(r) for r in pso] == [5, 4]
     # mean per algorithm where every run has a finite value (run 1 keeps its last value)
-    mean = "convergence/ibka/mean_best_so_far"
-    assert data.temporal[mean].column("iteration").to_pylist() == [1, 2, 3]
-    np.testing.assert_allclose(_scalars(data, mean), [(9 + 6) / 2, (4 + 6) / 2, (1 + 6) / 2])
+    # ... on both timelines: at 4 evaluations run 0 has no finite value yet
+    mean = data.temporal["convergence/ibka/mean_best_so_far"]
+    on = {tl: [(x, v[0]) for x, v in zip(mean.column(tl).to_pylist(),
+                                         mean.column(S).to_pylist()) if x is not None]
+          for tl in ("iteration", "evaluations")}
+    assert on["iteration"] == [(1, (9 + 6) / 2), (2, (4 + 6) / 2), (3, (1 + 6) / 2)]
+    assert on["evaluations"] == [(8, (9 + 6) / 2), (12, (4 + 6) / 2), (16, (1 + 6) / 2)]
     summary = data.static["convergence/summary"]["TextDocument:text"][0]
     assert "| ibka | 0 | 3 | 16 | 1 |" in summary
 
@@ -323,22 +345,96 @@ def test_convergence_recording(tmp_path):
     assert not any(e.startswith("episodes") for e in data.entities)
 
 
-def test_convergence_and_episodes_in_one_file(tmp_path, ep_mujoco):
-    data = read_recording(record_episodes(tmp_path / "both.rrd", [ep_mujoco], runs=RUNS))
-    _check_convergence(data)
-    assert data.temporal["episodes/heading_mujoco/steering/output"].num_rows == len(ep_mujoco.t)
-    # composing by hand on an open stream
+def test_a_recording_holds_episodes_or_runs(tmp_path, ep_mujoco):
+    """One timeline per recording (Rerun plots against the active one): never both kinds."""
+    with pytest.raises(InputError, match="not both"):
+        record(tmp_path / "both.rrd", episodes=[ep_mujoco], runs=RUNS)
+    assert not (tmp_path / "both.rrd").exists()
+    # composing by hand on an open stream: another source beside the episodes is fine
     rec = rr.RecordingStream("auv_mj", recording_id="composed")
     rec.save(tmp_path / "composed.rrd")
     layouts = log_episodes(rec, [ep_mujoco], names=["a"])
-    conv = record_convergence(rec, RUNS)
-    rec.send_blueprint(build_blueprint(layouts, conv))
+    rec.log("notes", rr.TextDocument("hello"), static=True)
+    with pytest.raises(InputError, match="not both"):
+        build_blueprint(layouts, record_convergence(rec, RUNS))
+    rec.send_blueprint(build_blueprint(layouts))
     rec.flush()
     rec.disconnect()
     data = read_recording(tmp_path / "composed.rrd")
-    _check_convergence(data)
-    assert "episodes/a/steering/output" in data.temporal
-    assert data.blueprint_entities
+    assert "episodes/a/steering/output" in data.temporal and data.timeline == "t"
+
+
+def _time_series_views(data):
+    views = [v for v in data.views() if v["kind"] == "TimeSeries"]
+    assert views
+    return views
+
+
+def test_each_file_opens_with_every_plot_filled(recording, tmp_path):
+    """What a user sees on opening: the time panel's timeline and, on it, data in every plot."""
+    assert recording.timeline == "t"
+    for v in _time_series_views(recording):
+        assert all(recording.shown(q, "t") for q in v["queries"]), v["name"]
+    conv = read_recording(record_convergence(tmp_path / "c.rrd", RUNS))
+    assert conv.timeline == "iteration" and conv.application_id == CONVERGENCE_APPLICATION_ID
+    names = [v["name"] for v in conv.views()]
+    assert "Mean best so far per algorithm (lower is better)" in names
+    assert "Convergence summary" in names
+    for v in _time_series_views(conv):  # on open, and when the user selects evaluations
+        for timeline in ("iteration", "evaluations"):
+            assert any(conv.shown(q, timeline) for q in v["queries"]), (v["name"], timeline)
+
+
+def _legend_entries(data, view):
+    """The series a view's legend lists (None when the legend is hidden)."""
+    path = next(p for p, c in data.blueprint.items()
+                if c.get("ViewBlueprint:display_name") == [view["name"]])
+    if data.blueprint.get(f"{path}/PlotLegend", {}).get("PlotLegend:visible") == [False]:
+        return None
+    shown = {e for q in view["queries"] for e in data.shown(q, data.timeline)}
+    return [data.static[e]["SeriesLines:names"][0] for e in sorted(shown)]
+
+
+def test_legends_list_one_entry_per_episode(tmp_path):
+    """Six controllers on one scenario: no visible legend lists more than one entry per episode
+    plus the shared reference, and the names are the episodes' (the titles carry the signal)."""
+    from auv_mj.closedloop import Controller, baseline_controller, run_episodes
+
+    sc = dataclasses.replace(preset("heading"), duration=3.0)
+    base = baseline_controller(sc, "mpc").to_dict()
+    ctrls = [Controller.from_dict({"steering": {**base["steering"], "r": [0.5 * (i + 1)]}})
+             for i in range(6)]
+    eps = run_episodes(sc, ctrls, plant=PlantOptions(kind="mujoco", rpm_limit=4500))
+    names = [f"c{i}" for i in range(6)]
+    data = read_recording(record_episodes(tmp_path / "six.rrd", eps, names=names))
+    sizes = {}
+    for v in _time_series_views(data):
+        entries = _legend_entries(data, v)
+        assert entries is not None, v["name"]
+        sizes[v["name"]] = len(entries)
+        assert len(entries) <= len(eps) + 1, (v["name"], entries)
+        assert all(e.split()[0] in names or e == "reference (heading)" for e in entries), entries
+    assert sizes["Heading psi: reference vs output (deg)"] == 7  # one reference, six outputs
+    assert sizes["Rudder delta_r (deg): MPC command"] == 6
+    assert sizes["Fins, actual: c0 (deg)"] == 4
+    # the four fins of one episode in four shades of its colour
+    colors = {tuple(data.static[f"episodes/c0/actuators/{a}"]["SeriesLines:colors"])
+              for a in ("delta_r", "delta_s", "delta_bp", "delta_bs")}
+    assert len(colors) == 4
+
+
+def test_identical_controllers_are_named_and_drawn_once(tmp_path, ep_mujoco):
+    data = read_recording(record_episodes(tmp_path / "dup.rrd", [ep_mujoco, ep_mujoco],
+                                          names=["ibka", "bka"]))
+    assert data.static["episodes/bka/steering/output"]["SeriesLines:names"] == ["bka (= ibka)"]
+    assert data.static["episodes/ibka/steering/output"]["SeriesLines:names"] == ["ibka"]
+    assert not any(e.startswith("episodes/bka/scene") for e in data.entities)
+    assert any(e.startswith("episodes/ibka/scene") for e in data.entities)
+    levels = [v[0] for v in data.column("episodes/bka/events", "TextLog:level")]
+    texts = [v[0] for v in data.column("episodes/bka/events", "TextLog:text")]
+    assert "WARN" in levels and any("equal ibka's" in t for t in texts)
+    scene = next(v for v in data.views() if v["kind"] == "3D")
+    assert scene["queries"] == ["+ /episodes/ibka/scene/**"]
 
 
 def test_convergence_from_optimizer_history(tmp_path):

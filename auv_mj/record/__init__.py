@@ -1,8 +1,10 @@
 """Rerun recordings (``.rrd``) of closed-loop episodes and of optimiser convergence.
 
 * :func:`record_episodes` writes episodes (3D vehicle in a NED world, time series, metrics, events)
-  and optionally tuning runs into one file with its blueprint; :func:`record_convergence` writes
-  tuning runs (or logs them into an open ``rr.RecordingStream``); :func:`record` does both.
+  into a file with its blueprint; :func:`record_convergence` writes tuning runs (or logs them into
+  an open ``rr.RecordingStream``); :func:`record` is either. A file holds one or the other: Rerun
+  plots against one active timeline per recording, ``t`` for episodes and ``iteration`` for
+  convergence (:mod:`auv_mj.record.blueprint`), so each file opens with its views filled.
 * :func:`log_episodes` / :func:`log_convergence` log into an open stream, :func:`build_blueprint`
   makes the matching blueprint, so several sources compose into one recording.
 * :func:`view` opens a file in the Rerun viewer shipped with ``rerun-sdk``;
@@ -40,13 +42,16 @@ from auv_mj.record.episode import (
 from auv_mj.record.geometry import VehicleGeometry, vehicle_geometry
 
 __all__ = [
-    "ConvergenceLayout", "EpisodeLayout", "RecordingData", "VehicleGeometry", "ViewerUnavailable",
+    "CONVERGENCE_APPLICATION_ID", "ConvergenceLayout", "EpisodeLayout", "RecordingData", "VehicleGeometry", "ViewerUnavailable",
     "build_blueprint", "display_pose", "episode_names", "log_convergence", "log_episode",
     "log_episodes", "read_recording", "record", "record_convergence", "record_episodes",
     "vehicle_geometry", "view",
 ]
 
 APPLICATION_ID = "auv_mj"
+#: The application id of convergence recordings: Rerun keeps one blueprint per application id, so
+#: an episodes file and a convergence file open in one viewer each keep their own layout.
+CONVERGENCE_APPLICATION_ID = "auv_mj_convergence"
 
 
 def _open(path: str | os.PathLike, application_id: str, recording_id: str | None):
@@ -68,10 +73,12 @@ def _close(rec) -> None:
 
 def record(path: str | os.PathLike, *, episodes: Sequence[Any] = (),
            runs: Sequence[Mapping[str, Any]] = (), names: Sequence[str] | None = None,
-           recording_id: str | None = None, application_id: str = APPLICATION_ID,
+           recording_id: str | None = None, application_id: str | None = None,
            speed: float | Sequence[float] | None = None, scenarios: Any = None) -> Path:
-    """Write ``episodes`` (``EpisodeResult`` s) and tuning ``runs`` into one ``.rrd`` at ``path``
-    with the blueprint that opens on them; returns the path."""
+    """Write ``episodes`` (``EpisodeResult`` s) or tuning ``runs`` (not both: see the module
+    docstring) into one ``.rrd`` at ``path`` with the blueprint that opens on them; returns the
+    path. ``application_id`` defaults to :data:`APPLICATION_ID` for episodes and
+    :data:`CONVERGENCE_APPLICATION_ID` for runs."""
     from auv_mj.record.convergence import validate_runs
     from auv_mj.record.episode import as_episode_list
 
@@ -79,6 +86,12 @@ def record(path: str | os.PathLike, *, episodes: Sequence[Any] = (),
     episode_names(eps, names)  # validate before creating the file
     if runs:
         validate_runs(runs)
+    if eps and runs:
+        raise InputError(f"{path}: a recording holds episodes or tuning runs, not both (Rerun "
+                         "plots against one timeline per recording); write the runs to a second "
+                         "file with record_convergence")
+    if application_id is None:
+        application_id = CONVERGENCE_APPLICATION_ID if runs else APPLICATION_ID
     rec, out = _open(path, application_id, recording_id)
     try:
         layouts = log_episodes(rec, eps, names=names, speed=speed, scenarios=scenarios) if eps else []
@@ -95,24 +108,24 @@ def record(path: str | os.PathLike, *, episodes: Sequence[Any] = (),
 def record_episodes(path: str | os.PathLike, episodes: Sequence[Any], *,
                     names: Sequence[str] | None = None, recording_id: str | None = None,
                     application_id: str = APPLICATION_ID,
-                    speed: float | Sequence[float] | None = None, scenarios: Any = None,
-                    runs: Sequence[Mapping[str, Any]] = ()) -> Path:
-    """Write ``episodes`` (and optionally tuning ``runs``) into one ``.rrd``; returns its path.
+                    speed: float | Sequence[float] | None = None, scenarios: Any = None) -> Path:
+    """Write ``episodes`` into one ``.rrd`` (opening on the ``t`` timeline); returns its path.
 
     ``names`` (one per episode; default ``<scenario>_<plant>``) become the entity names
     ``episodes/<name>``. ``speed`` / ``scenarios`` are needed only for linear-plant episodes of
     non-preset scenarios (their display pose is reconstructed with the scenario's speed).
     """
-    return record(path, episodes=episodes, runs=runs, names=names, recording_id=recording_id,
+    return record(path, episodes=episodes, names=names, recording_id=recording_id,
                   application_id=application_id, speed=speed, scenarios=scenarios)
 
 
 def record_convergence(target: Any, runs: Sequence[Mapping[str, Any]], *,
                        recording_id: str | None = None,
-                       application_id: str = APPLICATION_ID) -> Path | ConvergenceLayout:
-    """Tuning ``runs`` -> a new ``.rrd`` at ``target`` (a path; returns it), or logged into
-    ``target`` when it is an open ``rr.RecordingStream`` (returns the layout for
-    :func:`build_blueprint`, so episodes and convergence compose into one recording)."""
+                       application_id: str = CONVERGENCE_APPLICATION_ID
+                       ) -> Path | ConvergenceLayout:
+    """Tuning ``runs`` -> a new ``.rrd`` at ``target`` (a path; returns it; opening on the
+    ``iteration`` timeline), or logged into ``target`` when it is an open ``rr.RecordingStream``
+    (returns the layout for :func:`build_blueprint`, to compose with other data)."""
     import rerun as rr
 
     if isinstance(target, rr.RecordingStream):
@@ -125,13 +138,49 @@ def record_convergence(target: Any, runs: Sequence[Mapping[str, Any]], *,
 class RecordingData:
     """A recording read back: per entity (paths without the leading ``/``) its temporal rows as a
     ``pyarrow.Table`` (chunks concatenated, sorted by the first index of ``step``, ``iteration``,
-    ``t``) and its static components ``{component: value}``; the blueprint's entity paths."""
+    ``t``) and its static components ``{component: value}``; the blueprint's entity paths and
+    per blueprint entity its components' last values (e.g. ``blueprint["/time_panel"]
+    ["TimePanelBlueprint:timeline"]``)."""
 
     application_id: str
     recording_id: str
     temporal: dict[str, Any]
     static: dict[str, dict[str, Any]]
     blueprint_entities: list[str]
+    blueprint: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
+
+    @property
+    def timeline(self) -> str | None:
+        """The timeline the blueprint opens the time panel on."""
+        value = self.blueprint.get("/time_panel", {}).get("TimePanelBlueprint:timeline")
+        return value[0] if isinstance(value, list) and value else value
+
+    def views(self) -> list[dict[str, Any]]:
+        """The blueprint's views: ``{"name", "kind" (e.g. "TimeSeries"), "origin", "queries"}``."""
+        out = []
+        for path, comps in self.blueprint.items():
+            if "ViewBlueprint:class_identifier" not in comps:
+                continue
+
+            def first(key: str, comps: dict[str, Any] = comps) -> Any:
+                v = comps.get(key)
+                return v[0] if isinstance(v, list) and v else v
+
+            queries = self.blueprint.get(f"{path}/ViewContents", {}).get("ViewContents:query") or []
+            out.append({"name": first("ViewBlueprint:display_name"),
+                        "kind": first("ViewBlueprint:class_identifier"),
+                        "origin": first("ViewBlueprint:space_origin"), "queries": list(queries)})
+        return out
+
+    def shown(self, query: str, timeline: str) -> list[str]:
+        """The entities a view's ``query`` (``"+ /a/b"`` or ``"+ /a/**"``) includes that have rows
+        on ``timeline``: what the view draws when that timeline is active."""
+        q = query.lstrip("+ ").strip()
+        prefix = q[:-2].rstrip("/") if q.endswith("**") else None
+        return [e for e, table in self.temporal.items()
+                if (e.startswith(prefix.lstrip("/")) if prefix is not None else "/" + e == q)
+                and timeline in table.column_names
+                and table.column(timeline).null_count < table.num_rows]
 
     @property
     def entities(self) -> set[str]:
@@ -172,10 +221,17 @@ def read_recording(path: str | os.PathLike) -> RecordingData:
                 break
         temporal[entity] = table
     bp_entities = []
+    blueprint: dict[str, dict[str, Any]] = {}
     for bp in reader.blueprints():
-        bp_entities += [c.entity_path for c in reader.stream(store=bp)]
+        for chunk in reader.stream(store=bp):
+            bp_entities.append(chunk.entity_path)
+            rb = chunk.to_record_batch()
+            comps = blueprint.setdefault(chunk.entity_path, {})
+            for name in rb.schema.names:
+                if ":" in name:
+                    comps[name] = rb.column(name).to_pylist()[-1]
     return RecordingData(stores[0].application_id, stores[0].recording_id, temporal, static,
-                         bp_entities)
+                         bp_entities, blueprint)
 
 
 # ---- viewer --------------------------------------------------------------------------------------

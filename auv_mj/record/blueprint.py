@@ -1,11 +1,25 @@
 """The default Rerun blueprint of a recording: what the viewer opens on.
 
-Tab **Episodes** (when there are episodes): the 3D view of the vehicle(s) in the NED world, beside
-per loop a time series of reference vs output, one of the error and one of the fin (command,
-applied and actual), and under the 3D view tabs with the metrics, the event log and the actuators
-(shaft speed, bow planes). Tab **Convergence** (when there are tuning runs): best so far per run,
-the mean per algorithm, the population, and a summary table; these are on the ``iteration`` (or
-``evaluations``) timeline, which the time panel selects when there are no episodes.
+One recording holds episodes *or* tuning runs, never both. Rerun (0.46) draws every time series
+view against the single active timeline of the time panel; a view cannot pick its own (open
+requests rerun-io/rerun#6828 and #8050), and a blueprint sets that timeline once per recording
+(``rrb.TimePanel(timeline=...)``). Episodes are on ``t`` (and ``step``), convergence on
+``iteration`` and ``evaluations``, so a file holding both opened one of its tabs empty. Hence:
+
+* an episodes recording (tab **Episodes**) opens on ``t``: the 3D view of the vehicle(s) in the
+  NED world, beside it per loop a time series of reference vs output, one of the error and one of
+  the fin (the MPC's command, the applied angle and the actual one, in sub-tabs so that each legend
+  lists one series per episode), and under the 3D view tabs with the metrics, the event log, the
+  shaft speed and each episode's four actual fin angles;
+* a convergence recording (tab **Convergence**) opens on ``iteration``: best so far per run, its
+  log10, the mean per algorithm, the population and a summary table; every series, the means
+  included, is also on ``evaluations``, so selecting that timeline redraws the same views against
+  the evaluation count. Its writers give it its own application id
+  (:data:`auv_mj.record.CONVERGENCE_APPLICATION_ID`): Rerun keeps one blueprint per application
+  id, so opening both files in one viewer does not lay the episodes out as convergence.
+
+Per-run legends would list hundreds of runs: those views hide their legend (hover a curve for its
+run); the mean view's legend gives the colour of each algorithm.
 """
 
 from __future__ import annotations
@@ -14,50 +28,67 @@ from collections.abc import Sequence
 
 import rerun.blueprint as rrb
 
+from auv_mj.errors import InputError
 from auv_mj.record.convergence import ConvergenceLayout
 from auv_mj.record.episode import ACTUATOR_NAMES, ROOT, EpisodeLayout
 from auv_mj.scenarios import PLANES
 
 _PLANE_TITLES = {
     "steering": ("Heading psi: reference vs output (deg)", "Heading error psi_ref - psi (deg)",
-                 "Rudder delta_r: command, applied, actual (deg)"),
+                 "Rudder delta_r (deg)"),
     "diving": ("Depth z: reference vs output (m)", "Depth error z_ref - z (m)",
-               "Stern planes delta_s: command, applied, actual (deg)"),
+               "Stern planes delta_s (deg)"),
 }
-
+#: The sub-tabs of a loop's fin view: (tab title, entity under the episode, needs actuators).
+_FIN_TABS = (("MPC command", "command", False), ("applied", "applied", False),
+             ("actual", "actuators", True))
 
 #: Initial camera offset from the first vehicle (NED, m): behind, to port and above it.
 EYE_OFFSET = (-14.0, -9.0, -6.0)
+LEGEND = rrb.PlotLegend(rrb.Corner2D.RightBottom)
+NO_LEGEND = rrb.PlotLegend(visible=False)
 
 
-def _plane_views(episodes: Sequence[EpisodeLayout], plane: str) -> list[rrb.TimeSeriesView]:
+def _references(eps: Sequence[EpisodeLayout], plane: str) -> list[str]:
+    """One reference per scenario: episodes of one scenario share it (their legends would repeat
+    it once per episode)."""
+    first: dict[str, EpisodeLayout] = {}
+    for e in eps:
+        first.setdefault(e.scenario or e.root, e)
+    return [f"+ /{e.root}/{plane}/reference" for e in first.values()]
+
+
+def _plane_views(episodes: Sequence[EpisodeLayout], plane: str) -> list[rrb.View | rrb.Container]:
     eps = [e for e in episodes if plane in e.planes]
     spec = PLANES[plane]
     titles = _PLANE_TITLES.get(plane, (f"{plane}: reference vs output", f"{plane}: error",
                                        f"{plane}: fin (deg)"))
-    ref_out = [p for e in eps for p in (f"+ /{e.root}/{plane}/reference", f"+ /{e.root}/{plane}/output")]
+    ref_out = _references(eps, plane) + [f"+ /{e.root}/{plane}/output" for e in eps]
     error = [f"+ /{e.root}/{plane}/error" for e in eps]
-    fin = []
-    for e in eps:
-        fin += [f"+ /{e.root}/{plane}/command", f"+ /{e.root}/{plane}/applied"]
-        if e.has_actuators:
-            fin.append(f"+ /{e.root}/actuators/{spec.input}")
-    legend = rrb.PlotLegend(rrb.Corner2D.RightBottom)
+    fins = []
+    for tab, entity, needs_actuators in _FIN_TABS:
+        shown = [e for e in eps if e.has_actuators or not needs_actuators]
+        if not shown:
+            continue
+        leaf = f"actuators/{spec.input}" if needs_actuators else f"{plane}/{entity}"
+        fins.append(rrb.TimeSeriesView(name=f"{titles[2]}: {tab}", origin=f"/{ROOT}",
+                                       contents=[f"+ /{e.root}/{leaf}" for e in shown],
+                                       plot_legend=LEGEND))
     return [rrb.TimeSeriesView(name=titles[0], origin=f"/{ROOT}", contents=ref_out,
-                               plot_legend=legend),
+                               plot_legend=LEGEND),
             rrb.TimeSeriesView(name=titles[1], origin=f"/{ROOT}", contents=error,
-                               plot_legend=legend),
-            rrb.TimeSeriesView(name=titles[2], origin=f"/{ROOT}", contents=fin,
-                               plot_legend=legend)]
+                               plot_legend=LEGEND),
+            rrb.Tabs(*fins, active_tab=0, name=titles[2])]
 
 
 def episodes_container(episodes: Sequence[EpisodeLayout]) -> rrb.Container:
     """The **Episodes** tab."""
     planes = [p for p in PLANES if any(p in e.planes for e in episodes)]
     start = episodes[0].start
+    drawn = [e for e in episodes if e.same_as is None]
     scene = rrb.Spatial3DView(
         name="Vehicle (NED world: x north, y east, z down)", origin=f"/{ROOT}",
-        contents=[f"+ /{e.root}/scene/**" for e in episodes],
+        contents=[f"+ /{e.root}/scene/**" for e in drawn],
         eye_controls=rrb.EyeControls3D(
             kind=rrb.Eye3DKind.Orbital, position=[s + o for s, o in zip(start, EYE_OFFSET)],
             look_target=list(start), eye_up=[0.0, 0.0, -1.0],
@@ -73,10 +104,12 @@ def episodes_container(episodes: Sequence[EpisodeLayout]) -> rrb.Container:
     if acting:
         info.append(rrb.TimeSeriesView(
             name="Shaft speed n (rpm)", origin=f"/{ROOT}",
-            contents=[f"+ /{e.root}/actuators/n_rpm" for e in acting]))
-        info.append(rrb.TimeSeriesView(
-            name="All fins, actual (deg)", origin=f"/{ROOT}",
-            contents=[f"+ /{e.root}/actuators/{a}" for e in acting for a in ACTUATOR_NAMES[:4]]))
+            contents=[f"+ /{e.root}/actuators/n_rpm" for e in acting], plot_legend=LEGEND))
+        # one view per episode: its four fins in shades of its colour (a legend of four)
+        info += [rrb.TimeSeriesView(
+            name=f"Fins, actual: {e.name} (deg)", origin=f"/{e.root}/actuators",
+            contents=[f"+ /{e.root}/actuators/{a}" for a in ACTUATOR_NAMES[:4]],
+            plot_legend=LEGEND) for e in acting]
     left = rrb.Vertical(scene, rrb.Tabs(*info, active_tab=0), row_shares=[3, 2])
     columns = [_plane_views(episodes, p) for p in planes]
     grid = rrb.Grid(*[columns[c][r] for r in range(3) for c in range(len(columns))],
@@ -87,39 +120,48 @@ def episodes_container(episodes: Sequence[EpisodeLayout]) -> rrb.Container:
 def convergence_container(conv: ConvergenceLayout) -> rrb.Container:
     """The **Convergence** tab."""
     best = [f"+ /{r.path}/best_so_far" for r in conv.runs]
-    views: list[rrb.View] = [
-        rrb.TimeSeriesView(name="Best so far per run (timeline: iteration or evaluations)",
-                           origin=f"/{conv.root}", contents=best or f"/{conv.root}/**")]
+    views: list[rrb.View] = []
+    if conv.means:
+        views.append(rrb.TimeSeriesView(
+            name="Mean best so far per algorithm (lower is better)", origin=f"/{conv.root}",
+            contents=[f"+ /{m}" for m in conv.means], plot_legend=LEGEND))
+    views.append(rrb.TimeSeriesView(
+        name="Best so far per run (colour: algorithm; hover for the run)",
+        origin=f"/{conv.root}", contents=best or f"/{conv.root}/**", plot_legend=NO_LEGEND))
     logs = [f"+ /{r.path}/log10_best_so_far" for r in conv.runs if r.has_log10]
     if logs:
         views.append(rrb.TimeSeriesView(name="log10 best so far per run", origin=f"/{conv.root}",
-                                        contents=logs))
-    if conv.means:
-        views.append(rrb.TimeSeriesView(name="Mean best so far per algorithm (timeline: iteration)",
-                                        origin=f"/{conv.root}",
-                                        contents=[f"+ /{m}" for m in conv.means]))
+                                        contents=logs, plot_legend=NO_LEGEND))
     pops = [f"+ /{r.path}/population" for r in conv.runs if r.has_population]
     if pops:
         views.append(rrb.TimeSeriesView(name="Population fitness", origin=f"/{conv.root}",
-                                        contents=pops + best,
-                                        plot_legend=rrb.PlotLegend(visible=False)))
+                                        contents=pops + best, plot_legend=NO_LEGEND))
     views.append(rrb.TextDocumentView(name="Convergence summary", origin=f"/{conv.root}/summary",
                                       contents=f"+ /{conv.root}/summary"))
     return rrb.Grid(*views, grid_columns=2, name="Convergence")
 
 
+#: The timeline the time panel opens on: episodes' time, or the tuners' iteration count.
+EPISODES_TIMELINE = "t"
+CONVERGENCE_TIMELINE = "iteration"
+
+
 def build_blueprint(episodes: Sequence[EpisodeLayout] = (),
                     convergence: ConvergenceLayout | None = None) -> rrb.Blueprint:
-    """The blueprint of a recording holding ``episodes`` and/or ``convergence``."""
-    tabs: list[rrb.Container] = []
+    """The blueprint of a recording holding ``episodes`` or ``convergence`` (not both: see the
+    module docstring), opening on its timeline."""
+    has_runs = convergence is not None and bool(convergence.runs)
+    if episodes and has_runs:
+        raise InputError("a recording holds episodes or tuning runs, not both: Rerun draws every "
+                         "plot against one active timeline (t for episodes, iteration for "
+                         "convergence); write them to two files")
     if episodes:
-        tabs.append(episodes_container(episodes))
-    if convergence is not None and convergence.runs:
-        tabs.append(convergence_container(convergence))
-    timeline = "t" if episodes else "iteration"
-    body = tabs[0] if len(tabs) == 1 else rrb.Tabs(*tabs, active_tab=0)
-    if not tabs:
+        body: rrb.Container = episodes_container(episodes)
+    elif has_runs:
+        body = convergence_container(convergence)  # type: ignore[arg-type]
+    else:
         body = rrb.Vertical(rrb.TextLogView(name="Empty recording", origin="/"))
+    timeline = CONVERGENCE_TIMELINE if has_runs else EPISODES_TIMELINE
     return rrb.Blueprint(body, rrb.TimePanel(timeline=timeline, state=rrb.PanelState.Expanded),
                          rrb.SelectionPanel(state=rrb.PanelState.Collapsed), collapse_panels=False,
                          auto_views=False)

@@ -12,9 +12,14 @@ entries carry it, the ``evaluations`` sequence (``nfev_so_far``):
 ``C/<algorithm>/run<k>/log10_best_so_far``   ``Scalars``: log10 of it (positive entries only)
 ``C/<algorithm>/run<k>/population``          ``Scalars``, one instance per finite member fitness
                                              (drawn as points)
-``C/<algorithm>/mean_best_so_far``           ``Scalars`` on ``iteration`` only: mean over the runs
-                                             of their best so far (a finished run keeps its final
-                                             value), where every run has a finite value
+``C/<algorithm>/mean_best_so_far``           ``Scalars``: mean over the runs of their best so far
+                                             (a finished run keeps its final value), where every
+                                             run has a finite value; one set of rows on the
+                                             ``iteration`` grid and, when every run of the
+                                             algorithm records ``nfev_so_far``, one on the
+                                             ``evaluations`` grid (each run's best with at most
+                                             that many evaluations), so the view shows it on
+                                             either timeline
 ``C/summary``                                static ``TextDocument``: final best per run
 ===========================================  ======================================================
 """
@@ -94,6 +99,24 @@ def validate_runs(runs: Sequence[Mapping[str, Any]]) -> list[tuple[str, int, lis
     return out
 
 
+def mean_step_curve(series: Sequence[tuple[np.ndarray, np.ndarray]]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """The mean over runs of a best-so-far step curve: ``series`` holds per run its x values
+    (iterations or evaluation counts, int) and best so far; on the union grid of the x values,
+    each run's value is its last entry with x <= grid (a finished run keeps its final value).
+    Returns the grid points where every run is finite and the mean there."""
+    grid = np.unique(np.concatenate([np.asarray(x) for x, _ in series]))
+    stack = np.full((len(series), len(grid)), math.inf)
+    for r, (x, best) in enumerate(series):
+        order = np.argsort(x, kind="stable")
+        x_s, best_s = np.asarray(x)[order], np.asarray(best)[order]
+        pos = np.searchsorted(x_s, grid, side="right") - 1  # last entry with x <= grid
+        have = pos >= 0
+        stack[r, have] = best_s[pos[have]]
+    ok = np.all(np.isfinite(stack), axis=0)
+    return grid[ok], stack[:, ok].mean(axis=0)
+
+
 def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], *,
                     root: str = ROOT) -> ConvergenceLayout:
     """Log ``runs`` into ``rec`` (layout in the module docstring)."""
@@ -101,7 +124,8 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
     algorithms = tuple(dict.fromkeys(a for a, _, _ in runs_v))
     colors = {a: series_color(a, i) for i, a in enumerate(algorithms)}
     layouts = []
-    curves: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {a: [] for a in algorithms}
+    curves: dict[str, list[tuple[np.ndarray, np.ndarray | None, np.ndarray]]] = {
+        a: [] for a in algorithms}
     summary = ["# Convergence", "", "| algorithm | run | iterations | evaluations | final best |",
                "|---|---|---|---|---|"]
     for j, (alg, run, history) in enumerate(runs_v):
@@ -127,13 +151,13 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
             rec.send_columns(f"{path}/best_so_far", indexes=idx(ok),
                              columns=rr.Scalars.columns(scalars=best[ok]))
             rec.log(f"{path}/best_so_far", rr.SeriesLines(
-                names=f"{alg} run {run}: best so far", colors=[color], widths=2.0), static=True)
+                names=f"{alg} run {run}", colors=[color], widths=2.0), static=True)
         positive = ok & (best > 0)
         if positive.any():
             rec.send_columns(f"{path}/log10_best_so_far", indexes=idx(positive),
                              columns=rr.Scalars.columns(scalars=np.log10(best[positive])))
             rec.log(f"{path}/log10_best_so_far", rr.SeriesLines(
-                names=f"{alg} run {run}: log10 best so far", colors=[color], widths=2.0),
+                names=f"{alg} run {run}", colors=[color], widths=2.0),
                 static=True)
         pops = [np.array([_number(v) for v in (h.get("population_fitness") or [])])
                 for h in history]
@@ -148,7 +172,7 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
                 names=f"{alg} run {run}: population", colors=[shade(color, 0.4)],
                 marker_sizes=1.5), static=True)
         layouts.append(RunLayout(alg, run, path, bool(has_pop.any()), bool(positive.any()), color))
-        curves[alg].append((nit, best))
+        curves[alg].append((nit, nfev, best))
         final = best[-1] if len(best) else math.inf
         summary.append(f"| {alg} | {run} | {int(nit[-1]) if len(nit) else 0} | "
                        f"{int(nfev[-1]) if nfev is not None and len(nfev) else '-'} | "
@@ -156,25 +180,22 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
 
     means = []
     for alg in algorithms:
-        grid = np.unique(np.concatenate([c[0] for c in curves[alg]])) if curves[alg] else np.array([])
-        if len(grid) == 0:
-            continue
-        stack = np.full((len(curves[alg]), len(grid)), math.inf)
-        for r, (nit, best) in enumerate(curves[alg]):
-            order = np.argsort(nit, kind="stable")
-            nit_s, best_s = nit[order], best[order]
-            pos = np.searchsorted(nit_s, grid, side="right") - 1  # last entry with nit <= grid
-            have = pos >= 0
-            stack[r, have] = best_s[pos[have]]
-        ok = np.all(np.isfinite(stack), axis=0)
-        if not ok.any():
-            continue
         path = f"{root}/{alg}/mean_best_so_far"
-        rec.send_columns(path, indexes=[rr.TimeColumn("iteration", sequence=grid[ok])],
-                         columns=rr.Scalars.columns(scalars=stack[:, ok].mean(axis=0)))
-        rec.log(path, rr.SeriesLines(names=f"{alg}: mean best so far ({len(curves[alg])} runs)",
-                                     colors=[colors[alg]], widths=3.0), static=True)
-        means.append(path)
+        logged = False
+        for timeline, series in (("iteration", [(n, b) for n, _, b in curves[alg]]),
+                                 ("evaluations", [(e, b) for _, e, b in curves[alg]])):
+            if not series or any(x is None for x, _ in series):
+                continue  # a run without evaluation counts: the mean on iterations only
+            grid, mean = mean_step_curve(series)
+            if len(grid) == 0:
+                continue
+            rec.send_columns(path, indexes=[rr.TimeColumn(timeline, sequence=grid)],
+                             columns=rr.Scalars.columns(scalars=mean))
+            logged = True
+        if logged:
+            rec.log(path, rr.SeriesLines(names=f"{alg}: mean of {len(curves[alg])} runs",
+                                         colors=[colors[alg]], widths=3.0), static=True)
+            means.append(path)
     rec.log(f"{root}/summary", rr.TextDocument("\n".join(summary), media_type=rr.MediaType.MARKDOWN),
             static=True)
     return ConvergenceLayout(root, tuple(layouts), algorithms, tuple(means))

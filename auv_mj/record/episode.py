@@ -13,8 +13,10 @@ the ``t`` timeline (duration, s) and the ``step`` sequence (control sample k):
                                        starboard, bow_plane_port/starboard)
 ``E/scene/vehicle/propeller``          ``Transform3D`` spinning about +x (display rate, see
                                        :data:`PROPELLER_DISPLAY_SLOWDOWN`), hub and blades
-``E/scene/path``                       static ``LineStrips3D``: the whole path
-``E/scene/trail``                      ``LineStrips3D``: the path so far (decimated)
+``E/scene/path``                       ``LineStrips3D``: the path still ahead (decimated)
+``E/scene/trail``                      ``LineStrips3D``: the path so far (decimated); the two
+                                       meet at the vehicle and never overlap (coincident strips
+                                       z-fight)
 ``E/scene/heading_reference``          ``Arrows3D`` from the vehicle along psi_ref (steering)
 ``E/scene/depth_reference``            static ``LineStrips3D`` at z_ref along the path (diving)
 ``E/<plane>/reference``, ``/output``   ``Scalars`` in display units (psi deg, z m)
@@ -27,6 +29,12 @@ the ``t`` timeline (duration, s) and the ``step`` sequence (control sample k):
                                        ``Scalars``, one row at the last sample
 ``E/events``                           ``TextLog``: start, end, divergence (level ERROR)
 =====================================  ==========================================================
+
+Series names are short (``<episode>``, ``<episode> delta_bp``, ``reference (<scenario>)``): the
+view titles name the signal and its unit, so the legends list one line per episode. An episode
+whose controller has the same parameters as an earlier episode's (to
+:data:`auv_mj.report.identical.PARAMETER_TOLERANCE`) is named ``<episode> (= <earlier>)`` in its
+series and events, and its 3-D vehicle is left out (it would coincide with the earlier one).
 
 Linear-plant episodes have no pose: the scene (:mod:`auv_mj.record.scene`) draws them at a display
 reconstruction (:func:`display_pose`); their fins turn by the applied commands (the linear model
@@ -54,6 +62,7 @@ from auv_mj.record.common import (
     time_indexes,
 )
 from auv_mj.record.geometry import PROPELLER_COLUMN, VehicleGeometry, vehicle_geometry
+from auv_mj.report.identical import identical_to, same_as_label
 from auv_mj.record.scene import (
     PROPELLER_DISPLAY_SLOWDOWN,
     TRAIL_MAX_POINTS,
@@ -67,6 +76,7 @@ from auv_mj.scenarios import PLANES, Scenario
 
 __all__ = [
     "ACTUATOR_NAMES",
+    "FIN_SHADES",
     "METRIC_KEYS",
     "PALETTE",
     "PROPELLER_DISPLAY_SLOWDOWN",
@@ -87,6 +97,9 @@ ROOT = "episodes"
 #: Names of the columns of ``EpisodeResult.actuators`` (fins in rad, shaft speed in rpm).
 ACTUATOR_NAMES = ("delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
 METRIC_KEYS = ("OV", "IAE", "ITAE", "IAVU")
+#: Shades (:func:`~auv_mj.record.common.shade`) of an episode's colour for its actual delta_r,
+#: delta_s, delta_bp, delta_bs, so the four differ in the all-fins view.
+FIN_SHADES = (0.0, -0.45, 0.35, 0.65)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,6 +114,8 @@ class EpisodeLayout:
     diverged: bool
     color: tuple[int, int, int]
     start: tuple[float, float, float] = (0.0, 0.0, 0.0)  # NED position at the first sample
+    scenario: str = ""
+    same_as: str | None = None  # the earlier episode whose controller this one repeats
 
     @property
     def vehicle(self) -> str:
@@ -174,10 +189,13 @@ def _compact(data: Any) -> str:
 
 def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index: int = 0,
                 speed: float | None = None, scenario: Scenario | None = None,
-                geometry: VehicleGeometry | None = None) -> EpisodeLayout:
-    """Log one episode under ``episodes/<name>`` (layout in the module docstring)."""
+                geometry: VehicleGeometry | None = None,
+                same_as: str | None = None) -> EpisodeLayout:
+    """Log one episode under ``episodes/<name>`` (layout in the module docstring); ``same_as``
+    names an earlier episode with the same controller (see the module docstring)."""
     color = series_color(name, index)
     name = safe_name(name)
+    label = name if same_as is None else same_as_label(name, safe_name(same_as))
     root = f"{ROOT}/{name}"
     geo = geometry or vehicle_geometry()
     t = np.asarray(ep.t, dtype=float)
@@ -199,33 +217,32 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
                 if p in ep.loops:
                     fins[:, col] = ep.loops[p].applied
             rpm = None
-        if drawable:
+        if drawable and same_as is None:
             log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
-        log_paths(rec, f"{root}/scene", ep, t, steps, pose, color)
+        if same_as is None:
+            log_paths(rec, f"{root}/scene", ep, t, steps, pose, color)
 
         for p, lp in ep.loops.items():
-            spec = PLANES[p]
-            unit = lp.unit
             ref, out = np.asarray(lp.reference, float), np.asarray(lp.output, float)
             _series(rec, f"{root}/{p}/reference", t, steps, ref,
-                    name=f"{name}: {spec.output} reference ({unit})", color=REFERENCE_COLOR,
+                    name=f"reference ({ep.scenario})", color=REFERENCE_COLOR,
                     width=1.5)
             _series(rec, f"{root}/{p}/output", t, steps, out,
-                    name=f"{name}: {spec.output} ({unit})", color=color)
+                    name=label, color=color)
             _series(rec, f"{root}/{p}/error", t, steps, ref - out,
-                    name=f"{name}: {spec.output} error ({unit})", color=color)
+                    name=label, color=color)
             _series(rec, f"{root}/{p}/command", t, steps, np.degrees(lp.command),
-                    name=f"{name}: {spec.input} command (deg)", color=shade(color, 0.5),
+                    name=label, color=color,
                     width=1.5)
             _series(rec, f"{root}/{p}/applied", t, steps, np.degrees(lp.applied),
-                    name=f"{name}: {spec.input} applied (deg)", color=shade(color, -0.35),
+                    name=label, color=color,
                     width=1.5)
         if acts is not None:
             for j, a in enumerate(ACTUATOR_NAMES):
                 values = acts[:, j] if a == "n_rpm" else np.degrees(acts[:, j])
-                unit = "rpm" if a == "n_rpm" else "deg"
                 _series(rec, f"{root}/actuators/{a}", t, steps, values,
-                        name=f"{name}: {a} actual ({unit})", color=color)
+                        name=label if a == "n_rpm" else f"{label} {a}",
+                        color=shade(color, FIN_SHADES[j]) if j < len(FIN_SHADES) else color)
 
         # metrics: scalars at the last sample
         last_t, last_k = t[-1:], steps[-1:]
@@ -245,6 +262,13 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
              + (" (3D pose: display reconstruction)" if reconstructed else "")]
     levels = ["INFO"]
     ev_t, ev_k = [0.0], [0]
+    if same_as is not None:
+        texts.append(f"{label}: the controller's parameters equal {safe_name(same_as)}'s "
+                     "(to 1e-12), so are its response and path; its series are named "
+                     f"{label!r} and its 3-D vehicle is {safe_name(same_as)}'s")
+        levels.append("WARN")
+        ev_t.append(0.0)
+        ev_k.append(0)
     if not drawable:
         texts.append(f"{name}: no 3-D vehicle model for this vehicle's actuators (the recording "
                      "draws the NPS AUV II only); paths, loops and metrics are recorded")
@@ -271,7 +295,9 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
         start = tuple(float(v) for v in pose[0, :3])
     return EpisodeLayout(name, root, tuple(ep.loops), ep.actuators is not None and drawable,
                          reconstructed,
-                         bool(ep.diverged), color, start)  # type: ignore[arg-type]
+                         bool(ep.diverged), color, start,  # type: ignore[arg-type]
+                         scenario=ep.scenario,
+                         same_as=None if same_as is None else safe_name(same_as))
 
 
 def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
@@ -290,7 +316,9 @@ def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
         scs = _per_episode(scenarios, len(episodes), "scenarios")
     rec.log(ROOT, rr.ViewCoordinates.FRD, static=True)  # NED: x north, y east, z down
     geo = vehicle_geometry()
-    return [log_episode(rec, ep, n, index=i, speed=speeds[i], scenario=scs[i], geometry=geo)
+    same = identical_to({n: ep.controller for n, ep in zip(labels, episodes)})
+    return [log_episode(rec, ep, n, index=i, speed=speeds[i], scenario=scs[i], geometry=geo,
+                        same_as=same.get(n))
             for i, (ep, n) in enumerate(zip(episodes, labels))]
 
 

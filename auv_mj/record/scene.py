@@ -24,7 +24,7 @@ from auv_mj.scenarios import PRESETS, Scenario
 #: The propeller is drawn turning this many times slower than the shaft (10 Hz samples would
 #: alias the real 25-75 rev/s into a random-looking jitter).
 PROPELLER_DISPLAY_SLOWDOWN = 100.0
-#: Growing trail budget: at most this many rows, each a strip of at most this many points.
+#: Trail and path-ahead budget: at most this many rows, each a strip of at most this many points.
 TRAIL_MAX_ROWS = 200
 TRAIL_MAX_POINTS = 100
 
@@ -125,6 +125,14 @@ def log_vehicle(rec: rr.RecordingStream, base: str, geo: VehicleGeometry, t: np.
             static=True)
 
 
+def _strip(pts: np.ndarray, first: int, last: int) -> np.ndarray:
+    """``pts[first..last]`` decimated to at most :data:`TRAIL_MAX_POINTS` points (both ends kept;
+    a single point is doubled into a zero-length strip)."""
+    n = min(last - first + 1, TRAIL_MAX_POINTS)
+    sub = np.unique(np.linspace(first, last, n).round().astype(int))
+    return pts[sub] if len(sub) > 1 else np.repeat(pts[sub], 2, axis=0)
+
+
 def log_paths(rec: rr.RecordingStream, base: str, ep: EpisodeResult, t: np.ndarray,
                steps: np.ndarray, pose: np.ndarray, color: tuple[int, int, int]) -> None:
     ok = np.all(np.isfinite(pose[:, :3]), axis=1)
@@ -132,18 +140,19 @@ def log_paths(rec: rr.RecordingStream, base: str, ep: EpisodeResult, t: np.ndarr
     k = len(pts)
     if k == 0:
         return
-    rec.log(f"{base}/path", rr.LineStrips3D([pts], radii=0.03, colors=[shade(color, 0.55)]),
-            static=True)
     stride = max(1, math.ceil(k / TRAIL_MAX_ROWS))
     rows = sorted(set(range(0, k, stride)) | {k - 1})
-    strips = []
-    for r in rows:
-        sub = np.unique(np.linspace(0, r, min(r + 1, TRAIL_MAX_POINTS)).round().astype(int))
-        strips.append(pts[sub] if len(sub) > 1 else np.repeat(pts[sub], 2, axis=0))
+    # the trail (path so far) and the path ahead meet at the vehicle: coincident strips z-fight
+    trail = [_strip(pts, 0, r) for r in rows]
+    ahead = [_strip(pts, r, k - 1) for r in rows]
     tt, ss = t[ok][rows], steps[ok][rows]
     rec.send_columns(f"{base}/trail", indexes=time_indexes(tt, ss),
-                     columns=rr.LineStrips3D.columns(strips=strips))
+                     columns=rr.LineStrips3D.columns(strips=trail))
     rec.log(f"{base}/trail", rr.LineStrips3D.from_fields(radii=0.08, colors=[color]), static=True)
+    rec.send_columns(f"{base}/path", indexes=time_indexes(tt, ss),
+                     columns=rr.LineStrips3D.columns(strips=ahead))
+    rec.log(f"{base}/path", rr.LineStrips3D.from_fields(radii=0.03, colors=[shade(color, 0.55)]),
+            static=True)
     dive = ep.loops.get("diving")
     if dive is not None:
         zref = np.asarray(dive.reference, dtype=float)[ok]

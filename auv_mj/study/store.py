@@ -8,7 +8,7 @@ Layout of an experiment's ``DIR/``::
     runs/<label>/run_NNN.json   one record per finished tuning run (written atomically)
     baseline.json          the non-optimised MPC on the same scenario and plant
     summary.json           per algorithm: best, median, IQR ... (rebuilt by ``auv-mj report``)
-    tables/  figures/  recording.rrd  claims.md
+    tables/  figures/  recording.rrd  convergence.rrd  claims.md
 
 A run file is written to a temporary name in the same folder and renamed into place, so a run is
 either complete on disk or absent: an interrupted experiment loses nothing that was finished, and
