@@ -1,4 +1,4 @@
-"""The report of one experiment folder: summary, tables, figures, Rerun recording, claims.
+"""The report of one experiment folder: summary, tables, figures, Rerun recordings, claims.
 
 :func:`build_report` reads only the folder (``config.yaml``, ``runs/``, ``baseline.json``), so
 ``auv-mj report DIR`` rebuilds everything from the run files.
@@ -11,9 +11,13 @@
   seed-paired runs, ``p_holm`` the Holm-adjusted primary one) and A12 with its bootstrap CI; ``tables/
   equal_evaluations.md|csv`` the same statistics at equal evaluations; the baseline alongside.
 * ``figures/``: convergence against iterations and against evaluations (mean with a 95 %
-  confidence band over runs; also the geometric mean, ``*_geomean.png``), and the closed-loop responses of each algorithm's best controller against the
-  non-optimised MPC (output and reference, error, fin command), as the paper's Figures 3-9.
-* ``recording.rrd``: convergence on an iteration timeline and the best controllers' episodes.
+  confidence band over runs; also the geometric mean, ``*_geomean.png``), and the closed-loop
+  responses of each algorithm's best controller against the non-optimised MPC (output and
+  reference, error, fin command, applied and actual angle, the spread over every run's best
+  controller), as the paper's Figures 3-9 (:mod:`auv_mj.report.responses`).
+* ``recording.rrd``: the best controllers' episodes (opens on the ``t`` timeline);
+  ``convergence.rrd``: the tuning runs' convergence (opens on ``iteration``; also on
+  ``evaluations``). Two files because Rerun plots against one timeline per recording.
 * ``claims.md``: the paper's headline claims for this study (:mod:`auv_mj.report.claims`).
 """
 
@@ -25,7 +29,6 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from auv_mj.closedloop import Controller, EpisodeResult, baseline_controller, run_episodes
 from auv_mj.errors import InputError
@@ -187,68 +190,23 @@ def best_episodes(cfg: ExperimentConfig, summary: Mapping[str, Any]) -> dict[str
     return dict(zip(names, eps, strict=True))
 
 
-def plot_responses(cfg: ExperimentConfig, episodes: Mapping[str, EpisodeResult], path: Path,
-                   n_runs: Mapping[str, int] | None = None) -> Path:
-    """Output vs reference, error and fin angle per loop (the paper's Figures 3-9 layout).
-
-    Each algorithm's curve is its best run's controller ("best of N runs" with ``n_runs``); a
-    controller whose response repeats an earlier one exactly is dashed and named "same as ...".
-    The fin panel shows the MPC's command (solid) and the applied angle (thin), with the fin
-    limits (``cfg.mpc.fin_limit_rad``) dashed."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from auv_mj.report.figures import algorithm_color, algorithm_label
-
-    planes = cfg.scenario.planes
-    fig = Figure(figsize=(7.0 * len(planes), 8.0))
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(3, len(planes), squeeze=False, sharex=True)
-    for j, plane in enumerate(planes):
-        ax_y, ax_e, ax_u = axes[0, j], axes[1, j], axes[2, j]
-        first = next(iter(episodes.values())).loops[plane]
-        ax_y.plot(next(iter(episodes.values())).t, first.reference, "k--", lw=1.2, label="reference")
-        seen: dict[str, Any] = {}
-        for name, ep in episodes.items():
-            lp = ep.loops[plane]
-            color = "0.45" if name == "non-optimised" else algorithm_color(name)
-            style = ":" if name == "non-optimised" else "-"
-            label = name if name == "non-optimised" else algorithm_label(name)
-            if n_runs and name in n_runs:
-                label += f" (best of {n_runs[name]} runs)"
-            same = next((k for k, out in seen.items() if np.array_equal(out, lp.output)), None)
-            if same is not None:
-                style, label = "--", f"{label}, same as {algorithm_label(same)}"
-            seen[name] = lp.output
-            ax_y.plot(ep.t, lp.output, style, color=color, lw=1.4, label=label)
-            ax_e.plot(ep.t, lp.reference - lp.output, style, color=color, lw=1.2)
-            ax_u.plot(ep.t, np.degrees(lp.command), style, color=color, lw=1.0)
-            ax_u.plot(ep.t, np.degrees(lp.applied), "-", color=color, lw=0.5, alpha=0.6)
-        limit = math.degrees(cfg.mpc.fin_limit_rad)
-        for sign in (1.0, -1.0):
-            ax_u.axhline(sign * limit, color="0.3", ls="--", lw=0.8)
-        ax_u.set_title(f"fin limits +-{limit:g} deg (dashed); MPC command solid, applied thin",
-                       fontsize=8)
-        unit = first.unit
-        out = "heading psi" if plane == "steering" else "depth z"
-        ax_y.set_ylabel(f"{out} ({unit})")
-        ax_e.set_ylabel(f"error ({unit})")
-        ax_u.set_ylabel("rudder (deg)" if plane == "steering" else "stern planes (deg)")
-        ax_u.set_xlabel("time (s)")
-        for ax in (ax_y, ax_e, ax_u):
-            ax.grid(True, alpha=0.3)
-        if plane == "diving":
-            ax_y.invert_yaxis()  # depth grows downwards
-        ax_y.legend(fontsize=7, loc="best", framealpha=0.8)
-        ax_y.set_title(f"{cfg.name}: {plane} ({cfg.plant.kind} plant, {cfg.scenario.speed:g} m/s)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=150)
-    return path
+def runs_best_episodes(cfg: ExperimentConfig, runs: Sequence[Mapping[str, Any]]
+                       ) -> dict[str, list[EpisodeResult]]:
+    """Every run's best controller re-run on the scenario (one batch), per algorithm: the spread
+    panel of ``responses.png``."""
+    groups = stats.group_by_algorithm(runs)
+    order = [(a, r) for a, g in groups.items() for r in g if r.get("best_controller")]
+    ctrls = [Controller.from_dict(r["best_controller"]) for _, r in order]
+    eps = run_episodes(cfg.scenario, ctrls, plant=cfg.plant, mpc=cfg.mpc, weights=cfg.weights)
+    out: dict[str, list[EpisodeResult]] = {a: [] for a in groups}
+    for (alg, _), ep in zip(order, eps, strict=True):
+        out[alg].append(ep)
+    return out
 
 
 def _figures(root: Path, cfg: ExperimentConfig, runs: list[dict], episodes) -> list[str]:
     from auv_mj.report.figures import plot_convergence
+    from auv_mj.report.responses import plot_responses
 
     out = []
     for x in ("iterations", "evaluations"):
@@ -260,18 +218,25 @@ def _figures(root: Path, cfg: ExperimentConfig, runs: list[dict], episodes) -> l
                                  f"plant, scenario {cfg.scenario.name}, population "
                                  f"{cfg.budget.pop_size})")
             out.append(str(p))
-    n_runs = dict(stats.group_by_algorithm(runs))
-    out.append(str(plot_responses(cfg, episodes, root / "figures" / "responses.png",
-                                  n_runs={a: len(g) for a, g in n_runs.items()})))
+    groups = stats.group_by_algorithm(runs)
+    title = (f"{cfg.name}: {cfg.plant.kind} plant, scenario {cfg.scenario.name}, "
+             f"{cfg.scenario.speed:.3g} m/s")
+    out.append(str(plot_responses(root / "figures" / "responses.png", title, episodes,
+                                  cfg.mpc.fin_limit_rad,
+                                  n_runs={a: len(g) for a, g in groups.items()},
+                                  spread=runs_best_episodes(cfg, runs))))
     return out
 
 
-def _recording(root: Path, runs: list[dict], episodes: Mapping[str, EpisodeResult]) -> str | None:
-    from auv_mj.record import record
+def _recordings(root: Path, runs: list[dict], episodes: Mapping[str, EpisodeResult]
+                ) -> dict[str, str]:
+    from auv_mj.record import record_convergence, record_episodes
 
-    path = record(root / "recording.rrd", episodes=list(episodes.values()), runs=runs,
-                  names=list(episodes), recording_id=f"auv_mj:{root.name}")
-    return str(path)
+    eps = record_episodes(root / "recording.rrd", list(episodes.values()), names=list(episodes),
+                          recording_id=f"auv_mj:{root.name}")
+    conv = record_convergence(root / "convergence.rrd", runs,
+                              recording_id=f"auv_mj:{root.name}:convergence")
+    return {"recording": str(eps), "convergence_recording": str(conv)}
 
 
 # ---- the whole report --------------------------------------------------------------------------------
@@ -303,7 +268,7 @@ def build_report(root: str | Path, cfg: ExperimentConfig | None = None) -> dict[
     if cfg.outputs.figures:
         outputs["figures"] = _figures(root, cfg, runs, episodes)
     if cfg.outputs.rerun:
-        outputs["recording"] = _recording(root, runs, episodes)
+        outputs.update(_recordings(root, runs, episodes))
     summary["outputs"] = outputs
     claims = experiment_claims(cfg, summary)
     summary["claims"] = claims

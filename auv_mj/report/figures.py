@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from auv_mj.report.colors import COLORS, LABELS, algorithm_color, algorithm_label
 from auv_mj.report.stats import (
@@ -25,8 +26,8 @@ from auv_mj.report.stats import (
     mean_band,
 )
 
-__all__ = ["COLORS", "LABELS", "algorithm_color", "algorithm_label", "plot_convergence",
-           "shrink_png"]
+__all__ = ["COLORS", "LABELS", "algorithm_color", "algorithm_label", "convergence_figure",
+           "plot_convergence", "shrink_png"]
 
 _MARKERS = ("o", "s", "^", "v", "D", "P", "X", "<", ">", "h")
 
@@ -53,9 +54,48 @@ def _geometric(c: Curve, confidence: float) -> Curve:
     )
 
 
+def _fitted_range(curves: Iterable[Curve], log_y: bool) -> tuple[float, float] | None:
+    """The y-range that holds every mean curve and the bands' lower edges (a margin of a factor
+    1.3 on a log axis, 5 % of the span on a linear one); the bands' upper edges may leave it (a
+    t-band over few runs, or one diverged run, can reach decades above the means)."""
+    lows, highs = [], []
+    for c in curves:
+        mean, lower = np.asarray(c.mean, float), np.asarray(c.lower, float)
+        ok = np.isfinite(mean) & ((mean > 0) if log_y else True)
+        if not ok.any():
+            continue
+        lows.append(mean[ok].min())
+        highs.append(mean[ok].max())
+        lo = lower[np.isfinite(lower) & ((lower > 0) if log_y else True)]
+        if lo.size:
+            lows.append(lo.min())
+    if not lows:
+        return None
+    lo, hi = float(min(lows)), float(max(highs))
+    if log_y:
+        return lo / 1.3, hi * 1.3
+    pad = 0.05 * (hi - lo) if hi > lo else max(abs(hi), 1.0) * 0.05
+    return lo - pad, hi + pad
+
+
 def plot_convergence(
     runs: Iterable[Mapping[str, Any]],
     path: str | Path,
+    x: str = "iterations",
+    title: str | None = None,
+    log_y: bool = True,
+    **kwargs: Any,
+) -> Path:
+    """:func:`convergence_figure` saved as a PNG at ``path``; returns the path written."""
+    fig = convergence_figure(runs, x, title, log_y, **kwargs)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, format="png", metadata={"Software": None})
+    return out
+
+
+def convergence_figure(
+    runs: Iterable[Mapping[str, Any]],
     x: str = "iterations",
     title: str | None = None,
     log_y: bool = True,
@@ -68,8 +108,8 @@ def plot_convergence(
     band: str = "mean",
     figsize: tuple[float, float] = (7.0, 4.0),
     dpi: int = 200,
-) -> Path:
-    """Plot the mean best-so-far and its confidence band per algorithm and save it as a PNG.
+) -> Figure:
+    """The figure of the mean best-so-far and its confidence band per algorithm.
 
     ``x="iterations"`` uses :func:`~auv_mj.report.stats.convergence_by_iteration`,
     ``x="evaluations"`` :func:`~auv_mj.report.stats.convergence_by_evaluations` (with ``grid``),
@@ -83,7 +123,7 @@ def plot_convergence(
     ``band="geomean"`` instead draws the geometric mean and the back-transformed t-interval of
     log10(value) over the positive finite values: on a log axis it is symmetric and never reaches
     zero, which reads better when the runs spread over decades (say so in the caption).
-    Returns the path written.
+    The y-range is fitted to the means and the bands' lower edges (:func:`_fitted_range`).
     """
     if x not in ("iterations", "evaluations"):
         raise ValueError(f"x must be 'iterations' or 'evaluations', got {x!r}")
@@ -139,11 +179,13 @@ def plot_convergence(
 
     if log_y:
         ax.set_yscale("log", nonpositive="mask")
-        if math.isfinite(y_min):
-            ax.set_ylim(bottom=y_min / 2)
+    fitted = _fitted_range((curves[n] for n in names), log_y)
+    if fitted is not None:
+        ax.set_ylim(*fitted)
     ax.set_xlabel("Iteration" if x == "iterations" else "Function evaluations")
     ax.set_ylabel(ylabel)
     ax.set_xlim(left=0)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # iterations and evaluations count
     if title:
         ax.set_title(title)
     ax.grid(True, which="major", linewidth=0.5, alpha=0.5)
@@ -159,10 +201,7 @@ def plot_convergence(
         bbox_to_anchor=(1.01, 1.0),
         borderaxespad=0.0,
     )
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, format="png", metadata={"Software": None})
-    return out
+    return fig
 
 
 def shrink_png(src: str | Path, dst: str | Path, max_bytes: int = 100_000,

@@ -258,3 +258,36 @@ def test_killed_main_process_leaves_no_workers_behind(tiny_config, tmp_path):
     while time.time() < deadline and any(_alive(p) for p in workers):
         time.sleep(0.2)
     assert not [p for p in workers if _alive(p)], "worker processes outlived the killed run"
+
+
+def test_report_writes_figures_and_two_recordings_that_open_filled(tmp_path, cli):
+    """`auv-mj run` with figures and recordings on: the episodes file opens on `t`, the
+    convergence file on `iteration`, and every plot of each has data on that timeline."""
+    from auv_mj.record import read_recording
+    from tests.experiment.conftest import TINY
+
+    config = tmp_path / "tiny.yaml"
+    config.write_text(TINY.replace("outputs: {figures: false, rerun: false}",
+                                   "outputs: {figures: true, rerun: true}"))
+    out = tmp_path / "o"
+    res = cli("run", str(config), "--out", str(out), "--backend", "serial", "--no-progress")
+    assert res.returncode == 0, res.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outputs"]["recording"].endswith("recording.rrd")
+    assert summary["outputs"]["convergence_recording"].endswith("convergence.rrd")
+    for name in ("responses.png", "convergence_iterations.png", "convergence_evaluations.png"):
+        assert (out / "figures" / name).stat().st_size > 1000
+    episodes, conv = read_recording(out / "recording.rrd"), read_recording(out / "convergence.rrd")
+    assert episodes.timeline == "t" and conv.timeline == "iteration"
+    assert {e.split("/")[1] for e in episodes.temporal if e.startswith("episodes/")} == \
+        {"non-optimised", "ibka", "pso"}
+    assert not any(e.startswith("convergence") for e in episodes.entities)
+    assert not any(e.startswith("episodes") for e in conv.entities)
+    for data in (episodes, conv):
+        plots = [v for v in data.views() if v["kind"] == "TimeSeries"]
+        assert plots
+        for v in plots:
+            assert any(data.shown(q, data.timeline) for q in v["queries"]), v["name"]
+    means = [e for e in conv.temporal if e.endswith("mean_best_so_far")]
+    assert sorted(means) == ["convergence/ibka/mean_best_so_far", "convergence/pso/mean_best_so_far"]
+    assert all(conv.shown("+ /" + m, "evaluations") for m in means)
