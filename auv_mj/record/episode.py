@@ -32,8 +32,8 @@ the ``t`` timeline (duration, s) and the ``step`` sequence (control sample k):
 
 Series names are short (``<episode>``, ``<episode> delta_bp``, ``reference (<scenario>)``): the
 view titles name the signal and its unit, so the legends list one line per episode. An episode
-whose controller has the same parameters as an earlier episode's (to
-:data:`auv_mj.report.identical.PARAMETER_TOLERANCE`) is named ``<episode> (= <earlier>)`` in its
+that repeats an earlier one (the same controller parameters to 1e-12, scenario, plant and response:
+:func:`auv_mj.report.identical.identical_episodes`) is named ``<episode> (= <earlier>)`` in its
 series and events, and its 3-D vehicle is left out (it would coincide with the earlier one).
 
 Linear-plant episodes have no pose: the scene (:mod:`auv_mj.record.scene`) draws them at a display
@@ -62,7 +62,7 @@ from auv_mj.record.common import (
     time_indexes,
 )
 from auv_mj.record.geometry import PROPELLER_COLUMN, VehicleGeometry, vehicle_geometry
-from auv_mj.report.identical import identical_to, same_as_label
+from auv_mj.report.identical import identical_episodes, same_as_label
 from auv_mj.record.scene import (
     PROPELLER_DISPLAY_SLOWDOWN,
     TRAIL_MAX_POINTS,
@@ -316,7 +316,7 @@ def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
         scs = _per_episode(scenarios, len(episodes), "scenarios")
     rec.log(ROOT, rr.ViewCoordinates.FRD, static=True)  # NED: x north, y east, z down
     geo = vehicle_geometry()
-    same = identical_to({n: ep.controller for n, ep in zip(labels, episodes)})
+    same = identical_episodes(dict(zip(labels, episodes)))
     return [log_episode(rec, ep, n, index=i, speed=speeds[i], scenario=scs[i], geometry=geo,
                         same_as=same.get(n))
             for i, (ep, n) in enumerate(zip(episodes, labels))]

@@ -12,11 +12,15 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-__all__ = ["PARAMETER_TOLERANCE", "controller_parameters", "identical_to", "same_parameters",
-           "same_as_label"]
+import numpy as np
+
+__all__ = ["PARAMETER_TOLERANCE", "RESPONSE_TOLERANCE", "controller_parameters",
+           "identical_episodes", "identical_to", "same_as_label", "same_parameters"]
 
 #: Two parameters are the same when they differ by at most this, relative to max(1, |value|).
 PARAMETER_TOLERANCE = 1e-12
+#: Two responses are the same when their outputs differ by at most this (display units).
+RESPONSE_TOLERANCE = 1e-9
 
 
 def controller_parameters(controller: Any) -> Mapping[str, Any] | None:
@@ -64,6 +68,25 @@ def identical_to(controllers: Mapping[str, Any], tol: float = PARAMETER_TOLERANC
                     and same_parameters(params[earlier], params[name], tol):
                 out[name] = earlier
                 break
+    return out
+
+
+def identical_episodes(episodes: Mapping[str, Any]) -> dict[str, str]:
+    """``{name: earlier}`` for every episode (``EpisodeResult``) that repeats an earlier one: the
+    same controller parameters (:func:`identical_to`), scenario and plant, and outputs within
+    :data:`RESPONSE_TOLERANCE` in every loop. The same controller on another (e.g. perturbed)
+    vehicle is a different episode."""
+    eps = dict(episodes)
+    same = identical_to({n: getattr(ep, "controller", None) for n, ep in eps.items()})
+    out = {}
+    for name, earlier in same.items():
+        a, b = eps[earlier], eps[name]
+        if (a.scenario, a.plant, tuple(a.loops)) != (b.scenario, b.plant, tuple(b.loops)):
+            continue
+        if all(np.shape(a.loops[p].output) == np.shape(b.loops[p].output)
+               and np.allclose(a.loops[p].output, b.loops[p].output, rtol=0.0,
+                               atol=RESPONSE_TOLERANCE) for p in a.loops):
+            out[name] = earlier
     return out
 
 

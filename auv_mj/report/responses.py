@@ -21,7 +21,7 @@ from matplotlib.lines import Line2D
 
 from auv_mj.closedloop import EpisodeResult
 from auv_mj.report.colors import BASELINE_COLOR, algorithm_color, algorithm_label
-from auv_mj.report.identical import identical_to, same_as_label
+from auv_mj.report.identical import identical_episodes, same_as_label
 from auv_mj.scenarios import PLANES
 
 __all__ = ["BASELINE", "plot_responses", "responses_figure", "runs_phrase"]
@@ -66,8 +66,9 @@ def responses_figure(title: str, episodes: Mapping[str, EpisodeResult], fin_limi
 
     ``episodes`` maps a name (an algorithm, or :data:`BASELINE`) to its best controller's episode;
     the suptitle says "best of N runs" (``n_runs`` per algorithm). A controller with the same
-    parameters as an earlier one (to 1e-12, :mod:`auv_mj.report.identical`) is dashed and named
-    "BKA (= IBKA)": drawn plainly it would hide the earlier one exactly.
+    parameters and response as an earlier one (to 1e-12,
+    :func:`auv_mj.report.identical.identical_episodes`) is dashed and named "BKA (= IBKA)": drawn
+    plainly it would hide the earlier one exactly.
     """
     first = next(iter(episodes.values()))
     planes = list(first.loops)
@@ -75,7 +76,7 @@ def responses_figure(title: str, episodes: Mapping[str, EpisodeResult], fin_limi
     fig = Figure(figsize=(7.0 * len(planes), 2.7 * rows + 0.6), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(rows, len(planes), squeeze=False, sharex=True)
-    same = identical_to({n: ep.controller for n, ep in episodes.items()})
+    same = identical_episodes(episodes)
     limit = math.degrees(fin_limit_rad)
     for j, plane in enumerate(planes):
         ax_y, ax_e, ax_u = axes[0, j], axes[1, j], axes[2, j]

@@ -3,9 +3,17 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
+
+import numpy as np
 
 from auv_mj.closedloop import Controller
-from auv_mj.report.identical import identical_to, same_as_label, same_parameters
+from auv_mj.report.identical import (
+    identical_episodes,
+    identical_to,
+    same_as_label,
+    same_parameters,
+)
 
 MPC = {"steering": {"q": [0.1, 0.1, 100.0], "r": [0.5], "horizon": 10}}
 
@@ -35,3 +43,18 @@ def test_identical_to_names_the_first_earlier_controller():
     assert identical_to(ctrls) == {"bka": "ibka", "ga": "ibka", "de": "pso"}
     assert identical_to({"a": _mpc(0.3), "b": _mpc(0.4)}) == {}
     assert same_as_label("bka", "ibka") == "bka (= ibka)"
+
+
+def _episode(controller, output, plant="mujoco", scenario="heading"):
+    return SimpleNamespace(controller=controller, scenario=scenario, plant=plant,
+                           loops={"steering": SimpleNamespace(output=np.asarray(output, float))})
+
+
+def test_identical_episodes_need_the_same_conditions_and_response():
+    y = np.linspace(0.0, 10.0, 50)
+    eps = {"ibka": _episode(_mpc(0.3), y), "bka": _episode(_mpc(0.3), y + 1e-12),
+           "linear": _episode(_mpc(0.3), y, plant="linear"),  # the same controller elsewhere
+           "perturbed": _episode(_mpc(0.3), y * 1.01),  # ... or on a perturbed vehicle
+           "depth": _episode(_mpc(0.3), y, scenario="depth"),
+           "pso": _episode(_mpc(0.7), y)}  # the same response from other parameters
+    assert identical_episodes(eps) == {"bka": "ibka"}
