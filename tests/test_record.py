@@ -415,7 +415,7 @@ def test_legends_list_one_entry_per_episode(tmp_path):
         assert len(entries) <= len(eps) + 1, (v["name"], entries)
         assert all(e.split()[0] in names or e == "reference (heading)" for e in entries), entries
     assert sizes["Heading psi: reference vs output (deg)"] == 7  # one reference, six outputs
-    assert sizes["Rudder delta_r (deg): MPC command"] == 6
+    assert sizes["Rudder: MPC command (deg)"] == 6
     assert sizes["Fins, actual: c0 (deg)"] == 4
     # the four fins of one episode in four shades of its colour
     colors = {tuple(data.static[f"episodes/c0/actuators/{a}"]["SeriesLines:colors"])

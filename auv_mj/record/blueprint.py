@@ -35,9 +35,9 @@ from auv_mj.scenarios import PLANES
 
 _PLANE_TITLES = {
     "steering": ("Heading psi: reference vs output (deg)", "Heading error psi_ref - psi (deg)",
-                 "Rudder delta_r (deg)"),
+                 "Rudder"),
     "diving": ("Depth z: reference vs output (m)", "Depth error z_ref - z (m)",
-               "Stern planes delta_s (deg)"),
+               "Stern planes"),
 }
 #: The sub-tabs of a loop's fin view: (tab title, entity under the episode, needs actuators).
 _FIN_TABS = (("MPC command", "command", False), ("applied", "applied", False),
@@ -62,7 +62,7 @@ def _plane_views(episodes: Sequence[EpisodeLayout], plane: str) -> list[rrb.View
     eps = [e for e in episodes if plane in e.planes]
     spec = PLANES[plane]
     titles = _PLANE_TITLES.get(plane, (f"{plane}: reference vs output", f"{plane}: error",
-                                       f"{plane}: fin (deg)"))
+                                       f"{plane}: fin"))
     ref_out = _references(eps, plane) + [f"+ /{e.root}/{plane}/output" for e in eps]
     error = [f"+ /{e.root}/{plane}/error" for e in eps]
     fins = []
@@ -71,7 +71,7 @@ def _plane_views(episodes: Sequence[EpisodeLayout], plane: str) -> list[rrb.View
         if not shown:
             continue
         leaf = f"actuators/{spec.input}" if needs_actuators else f"{plane}/{entity}"
-        fins.append(rrb.TimeSeriesView(name=f"{titles[2]}: {tab}", origin=f"/{ROOT}",
+        fins.append(rrb.TimeSeriesView(name=f"{titles[2]}: {tab} (deg)", origin=f"/{ROOT}",
                                        contents=[f"+ /{e.root}/{leaf}" for e in shown],
                                        plot_legend=LEGEND))
     return [rrb.TimeSeriesView(name=titles[0], origin=f"/{ROOT}", contents=ref_out,
