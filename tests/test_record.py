@@ -254,8 +254,17 @@ def test_linear_episode_reconstructed_pose(recording, ep_linear):
     for plane, lp in ep_linear.loops.items():
         assert recording.temporal[f"{root}/{plane}/output"].num_rows == k
         np.testing.assert_allclose(_scalars(recording, f"{root}/{plane}/output"), lp.output)
-    zref = recording.static[f"{root}/scene/depth_reference"]["LineStrips3D:strips"][0]
-    np.testing.assert_allclose(np.array(zref)[:, 2], dive.reference, rtol=1e-6)
+    # the depth reference at z_ref along the path, left out where the vehicle is on it (1 cm)
+    from auv_mj.record.scene import COINCIDENT_DISTANCE
+
+    strips = recording.static[f"{root}/scene/depth_reference"]["LineStrips3D:strips"]
+    ref = np.column_stack([xyz[:, 0], xyz[:, 1], dive.reference])
+    apart = np.abs(xyz[:, 2] - dive.reference) >= COINCIDENT_DISTANCE
+    runs = np.split(np.arange(k), np.flatnonzero(np.diff(apart.astype(int))) + 1)
+    expected = [ref[r] for r in runs if apart[r[0]] and len(r) > 1]
+    assert len(strips) == len(expected)
+    for got, want in zip(strips, expected):
+        np.testing.assert_allclose(np.asarray(got), want, rtol=1e-6, atol=1e-6)
     assert "display reconstruction" in recording.static[f"{root}/metrics"]["TextDocument:text"][0]
 
 
@@ -481,3 +490,29 @@ def test_view_reports_a_viewer_that_fails_to_start(tmp_path, monkeypatch):
     monkeypatch.setattr(record, "_viewer_command", lambda: [str(fake)])
     with pytest.raises(ViewerUnavailable, match="cannot open display"):
         view(path, startup_timeout=5.0)
+
+
+def test_trails_leave_out_where_an_earlier_episode_is(tmp_path):
+    """Two controllers start on the same path: the second's trail and path ahead begin only where
+    it has moved 1 cm (COINCIDENT_DISTANCE) away from the first (coincident strips z-fight)."""
+    from auv_mj.closedloop import Controller, baseline_controller, run_episodes
+    from auv_mj.record.scene import COINCIDENT_DISTANCE
+
+    sc = dataclasses.replace(preset("heading"), duration=20.0)
+    gains = baseline_controller(sc, "mpc").to_dict()["steering"]
+    ctrls = [Controller.from_dict({"steering": {**gains, "r": [r]}}) for r in (0.5, 5.0)]
+    eps = run_episodes(sc, ctrls, plant=PlantOptions(kind="linear"))
+    data = read_recording(record_episodes(tmp_path / "two.rrd", eps, names=["a", "b"]))
+    pa, pb = display_pose(eps[0]), display_pose(eps[1])
+    apart = np.linalg.norm(pa[:, :3] - pb[:, :3], axis=1) >= COINCIDENT_DISTANCE
+    assert 0 < apart.argmax() and apart[-1]  # together at first, apart at the end
+    last_a = data.column("episodes/a/scene/trail", "LineStrips3D:strips")[-1]
+    last_b = data.column("episodes/b/scene/trail", "LineStrips3D:strips")[-1]
+    assert len(last_a) == 1  # the first episode's trail is whole
+    np.testing.assert_allclose(last_a[0][0], pa[0, :3], atol=1e-6)
+    b_points = np.concatenate([np.asarray(s) for s in last_b])
+    idx = [int(np.argmin(np.linalg.norm(pb[:, :3] - p, axis=1))) for p in b_points]
+    assert all(apart[j] for j in idx)  # b's trail only where it is apart from a
+    ahead_b = data.column("episodes/b/scene/path", "LineStrips3D:strips")[0]
+    assert min(int(np.argmin(np.linalg.norm(pb[:, :3] - np.asarray(s)[0], axis=1)))
+               for s in ahead_b) >= apart.argmax()

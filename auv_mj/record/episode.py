@@ -16,9 +16,11 @@ the ``t`` timeline (duration, s) and the ``step`` sequence (control sample k):
 ``E/scene/path``                       ``LineStrips3D``: the path still ahead (decimated)
 ``E/scene/trail``                      ``LineStrips3D``: the path so far (decimated); the two
                                        meet at the vehicle and never overlap (coincident strips
-                                       z-fight)
+                                       z-fight), and both leave out where an earlier episode's
+                                       path is within 1 cm at the same sample
 ``E/scene/heading_reference``          ``Arrows3D`` from the vehicle along psi_ref (steering)
-``E/scene/depth_reference``            static ``LineStrips3D`` at z_ref along the path (diving)
+``E/scene/depth_reference``            static ``LineStrips3D`` at z_ref along the path (diving),
+                                       left out where the vehicle is on it (within 1 cm)
 ``E/<plane>/reference``, ``/output``   ``Scalars`` in display units (psi deg, z m)
 ``E/<plane>/error``                    ``Scalars`` reference - output (display units)
 ``E/<plane>/command``, ``/applied``    ``Scalars`` the MPC's decision and what reached the fin (deg)
@@ -67,6 +69,7 @@ from auv_mj.record.scene import (
     PROPELLER_DISPLAY_SLOWDOWN,
     TRAIL_MAX_POINTS,
     TRAIL_MAX_ROWS,
+    coincident,
     log_paths,
     log_vehicle,
     display_pose,
@@ -189,10 +192,12 @@ def _compact(data: Any) -> str:
 
 def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index: int = 0,
                 speed: float | None = None, scenario: Scenario | None = None,
-                geometry: VehicleGeometry | None = None,
-                same_as: str | None = None) -> EpisodeLayout:
+                geometry: VehicleGeometry | None = None, same_as: str | None = None,
+                covered: np.ndarray | None = None) -> EpisodeLayout:
     """Log one episode under ``episodes/<name>`` (layout in the module docstring); ``same_as``
-    names an earlier episode with the same controller (see the module docstring)."""
+    names an earlier episode with the same controller (see the module docstring), ``covered``
+    marks the samples where an earlier episode's path is drawn (:func:`~auv_mj.record.scene.
+    coincident`; its trail and path are left out there)."""
     color = series_color(name, index)
     name = safe_name(name)
     label = name if same_as is None else same_as_label(name, safe_name(same_as))
@@ -220,7 +225,7 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
         if drawable and same_as is None:
             log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
         if same_as is None:
-            log_paths(rec, f"{root}/scene", ep, t, steps, pose, color)
+            log_paths(rec, f"{root}/scene", ep, t, steps, pose, color, covered)
 
         for p, lp in ep.loops.items():
             ref, out = np.asarray(lp.reference, float), np.asarray(lp.output, float)
@@ -317,9 +322,17 @@ def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
     rec.log(ROOT, rr.ViewCoordinates.FRD, static=True)  # NED: x north, y east, z down
     geo = vehicle_geometry()
     same = identical_episodes(dict(zip(labels, episodes)))
-    return [log_episode(rec, ep, n, index=i, speed=speeds[i], scenario=scs[i], geometry=geo,
-                        same_as=same.get(n))
-            for i, (ep, n) in enumerate(zip(episodes, labels))]
+    drawn: list[np.ndarray] = []  # the poses whose paths are drawn so far
+    layouts = []
+    for i, (ep, n) in enumerate(zip(episodes, labels)):
+        covered = None
+        if len(ep.t) and n not in same:
+            pose = display_pose(ep, speed=speeds[i], scenario=scs[i])
+            covered = coincident(pose, drawn)
+            drawn.append(pose)
+        layouts.append(log_episode(rec, ep, n, index=i, speed=speeds[i], scenario=scs[i],
+                                   geometry=geo, same_as=same.get(n), covered=covered))
+    return layouts
 
 
 def as_episode_list(episodes: Any) -> list[EpisodeResult]:

@@ -27,6 +27,12 @@ PROPELLER_DISPLAY_SLOWDOWN = 100.0
 #: Trail and path-ahead budget: at most this many rows, each a strip of at most this many points.
 TRAIL_MAX_ROWS = 200
 TRAIL_MAX_POINTS = 100
+#: Line radii (m) of the trail (path so far), the path ahead and the depth reference.
+TRAIL_RADIUS, PATH_RADIUS, DEPTH_REFERENCE_RADIUS = 0.08, 0.03, 0.05
+#: Two lines closer than this (m) at a sample are drawn once: coincident line strips (the same
+#: centre line, camera-facing ribbons in one plane) z-fight, the depth buffer cannot order them;
+#: a centimetre apart, far under the radii, one is cleanly in front of the other.
+COINCIDENT_DISTANCE = 0.01
 
 
 # ---- display pose --------------------------------------------------------------------------------
@@ -125,40 +131,76 @@ def log_vehicle(rec: rr.RecordingStream, base: str, geo: VehicleGeometry, t: np.
             static=True)
 
 
-def _strip(pts: np.ndarray, first: int, last: int) -> np.ndarray:
-    """``pts[first..last]`` decimated to at most :data:`TRAIL_MAX_POINTS` points (both ends kept;
-    a single point is doubled into a zero-length strip)."""
-    n = min(last - first + 1, TRAIL_MAX_POINTS)
+def _strips(pts: np.ndarray, first: int, last: int, hidden: np.ndarray,
+            max_points: int = TRAIL_MAX_POINTS) -> list[np.ndarray]:
+    """``pts[first..last]`` decimated to at most ``max_points`` points (both ends kept), cut into
+    the pieces between ``hidden`` samples (a piece never spans one; with nothing hidden a single
+    point is doubled into a zero-length strip)."""
+    n = min(last - first + 1, max_points)
     sub = np.unique(np.linspace(first, last, n).round().astype(int))
-    return pts[sub] if len(sub) > 1 else np.repeat(pts[sub], 2, axis=0)
+    if not hidden.any():
+        return [pts[sub] if len(sub) > 1 else np.repeat(pts[sub], 2, axis=0)]
+    n_hidden = np.concatenate([[0], np.cumsum(hidden)])  # hidden samples before index j
+    out, piece = [], []
+    for a in sub:
+        if piece and n_hidden[a + 1] - n_hidden[piece[-1]] > 0:  # a hidden sample in (prev, a]
+            out.append(piece)
+            piece = []
+        if not hidden[a]:
+            piece.append(a)
+    out.append(piece)
+    return [pts[q] for q in out if len(q) > 1]
+
+
+def coincident(pose: np.ndarray, others: list[np.ndarray]) -> np.ndarray:
+    """(K,) True where the position of ``pose`` is within :data:`COINCIDENT_DISTANCE` of one of
+    ``others`` (poses drawn before it) at the same sample."""
+    out = np.zeros(len(pose), dtype=bool)
+    for o in others:
+        k = min(len(pose), len(o))
+        with np.errstate(invalid="ignore"):
+            out[:k] |= np.linalg.norm(pose[:k, :3] - o[:k, :3], axis=1) < COINCIDENT_DISTANCE
+    return out
+
+
+def _send_strips(rec: rr.RecordingStream, path: str, t: np.ndarray, steps: np.ndarray,
+                 rows: list[list[np.ndarray]]) -> None:
+    flat = [s for row in rows for s in row]
+    cols = rr.LineStrips3D.columns(strips=flat).partition([len(row) for row in rows])
+    rec.send_columns(path, indexes=time_indexes(t, steps), columns=cols)
 
 
 def log_paths(rec: rr.RecordingStream, base: str, ep: EpisodeResult, t: np.ndarray,
-               steps: np.ndarray, pose: np.ndarray, color: tuple[int, int, int]) -> None:
+               steps: np.ndarray, pose: np.ndarray, color: tuple[int, int, int],
+               covered: np.ndarray | None = None) -> None:
+    """The trail, the path ahead and the references. Where ``covered`` (per sample: an earlier
+    episode's path is there, :func:`coincident`) the trail and path are left out, and the depth
+    reference where the vehicle is on it: coincident line strips z-fight."""
     ok = np.all(np.isfinite(pose[:, :3]), axis=1)
     pts = pose[ok, :3]
     k = len(pts)
     if k == 0:
         return
+    hidden = np.zeros(k, dtype=bool) if covered is None else np.asarray(covered, bool)[ok]
     stride = max(1, math.ceil(k / TRAIL_MAX_ROWS))
     rows = sorted(set(range(0, k, stride)) | {k - 1})
     # the trail (path so far) and the path ahead meet at the vehicle: coincident strips z-fight
-    trail = [_strip(pts, 0, r) for r in rows]
-    ahead = [_strip(pts, r, k - 1) for r in rows]
     tt, ss = t[ok][rows], steps[ok][rows]
-    rec.send_columns(f"{base}/trail", indexes=time_indexes(tt, ss),
-                     columns=rr.LineStrips3D.columns(strips=trail))
-    rec.log(f"{base}/trail", rr.LineStrips3D.from_fields(radii=0.08, colors=[color]), static=True)
-    rec.send_columns(f"{base}/path", indexes=time_indexes(tt, ss),
-                     columns=rr.LineStrips3D.columns(strips=ahead))
-    rec.log(f"{base}/path", rr.LineStrips3D.from_fields(radii=0.03, colors=[shade(color, 0.55)]),
+    _send_strips(rec, f"{base}/trail", tt, ss, [_strips(pts, 0, r, hidden) for r in rows])
+    rec.log(f"{base}/trail", rr.LineStrips3D.from_fields(radii=TRAIL_RADIUS, colors=[color]),
             static=True)
+    _send_strips(rec, f"{base}/path", tt, ss, [_strips(pts, r, k - 1, hidden) for r in rows])
+    rec.log(f"{base}/path", rr.LineStrips3D.from_fields(radii=PATH_RADIUS,
+                                                        colors=[shade(color, 0.55)]), static=True)
     dive = ep.loops.get("diving")
     if dive is not None:
         zref = np.asarray(dive.reference, dtype=float)[ok]
         ref = np.column_stack([pts[:, 0], pts[:, 1], zref])
+        on_it = np.abs(pts[:, 2] - zref) < COINCIDENT_DISTANCE
         rec.log(f"{base}/depth_reference",
-                rr.LineStrips3D([ref], radii=0.05, colors=[REFERENCE_COLOR]), static=True)
+                rr.LineStrips3D(_strips(ref, 0, k - 1, on_it, max_points=k),
+                                radii=DEPTH_REFERENCE_RADIUS, colors=[REFERENCE_COLOR]),
+                static=True)
     steer = ep.loops.get("steering")
     if steer is not None:
         psi_ref = np.radians(np.asarray(steer.reference, dtype=float))[ok]
