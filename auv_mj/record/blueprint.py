@@ -81,6 +81,11 @@ def _plane_views(episodes: Sequence[EpisodeLayout], plane: str) -> list[rrb.View
             rrb.Tabs(*fins, active_tab=0, name=titles[2])]
 
 
+def _grouped(views: list[rrb.View], name: str) -> rrb.View | rrb.Container:
+    """One view as it is; several in a tab of their own (one tab bar per episode list)."""
+    return views[0] if len(views) == 1 else rrb.Tabs(*views, active_tab=0, name=name)
+
+
 def episodes_container(episodes: Sequence[EpisodeLayout]) -> rrb.Container:
     """The **Episodes** tab."""
     planes = [p for p in PLANES if any(p in e.planes for e in episodes)]
@@ -94,10 +99,9 @@ def episodes_container(episodes: Sequence[EpisodeLayout]) -> rrb.Container:
             look_target=list(start), eye_up=[0.0, 0.0, -1.0],
             tracking_entity=f"/{episodes[0].vehicle}/hull"),
     )
-    info: list[rrb.View] = [
-        rrb.TextDocumentView(name=f"Metrics: {e.name}", origin=f"/{e.root}/metrics",
-                             contents=f"+ /{e.root}/metrics")
-        for e in episodes]
+    metrics = [rrb.TextDocumentView(name=f"Metrics: {e.name}", origin=f"/{e.root}/metrics",
+                                    contents=f"+ /{e.root}/metrics") for e in episodes]
+    info: list[rrb.View | rrb.Container] = [_grouped(metrics, "Metrics")]
     info.append(rrb.TextLogView(name="Events", origin=f"/{ROOT}",
                                 contents=[f"+ /{e.root}/events" for e in episodes]))
     acting = [e for e in episodes if e.has_actuators]
@@ -106,10 +110,10 @@ def episodes_container(episodes: Sequence[EpisodeLayout]) -> rrb.Container:
             name="Shaft speed n (rpm)", origin=f"/{ROOT}",
             contents=[f"+ /{e.root}/actuators/n_rpm" for e in acting], plot_legend=LEGEND))
         # one view per episode: its four fins in shades of its colour (a legend of four)
-        info += [rrb.TimeSeriesView(
+        info.append(_grouped([rrb.TimeSeriesView(
             name=f"Fins, actual: {e.name} (deg)", origin=f"/{e.root}/actuators",
             contents=[f"+ /{e.root}/actuators/{a}" for a in ACTUATOR_NAMES[:4]],
-            plot_legend=LEGEND) for e in acting]
+            plot_legend=LEGEND) for e in acting], "Fins, actual (deg)"))
     left = rrb.Vertical(scene, rrb.Tabs(*info, active_tab=0), row_shares=[3, 2])
     columns = [_plane_views(episodes, p) for p in planes]
     grid = rrb.Grid(*[columns[c][r] for r in range(3) for c in range(len(columns))],
