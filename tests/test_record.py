@@ -516,3 +516,14 @@ def test_trails_leave_out_where_an_earlier_episode_is(tmp_path):
     ahead_b = data.column("episodes/b/scene/path", "LineStrips3D:strips")[0]
     assert min(int(np.argmin(np.linalg.norm(pb[:, :3] - np.asarray(s)[0], axis=1)))
                for s in ahead_b) >= apart.argmax()
+
+
+def test_runs_repeating_another_algorithm_are_named(tmp_path):
+    twin = [{**r, "algorithm": "bka"} for r in RUNS if r["algorithm"] == "ibka"]
+    data = read_recording(record_convergence(tmp_path / "twin.rrd", RUNS + twin))
+    names = {a: data.static[f"convergence/{a}/mean_best_so_far"]["SeriesLines:names"][0]
+             for a in ("ibka", "pso", "bka")}
+    assert names == {"ibka": "ibka: mean of 2 runs", "pso": "pso: mean of 1 run",
+                     "bka": "bka (= ibka): mean of 2 runs"}
+    assert "bka's runs repeat ibka's exactly" in data.static["convergence/summary"][
+        "TextDocument:text"][0]

@@ -20,7 +20,9 @@ entries carry it, the ``evaluations`` sequence (``nfev_so_far``):
                                              ``evaluations`` grid (each run's best with at most
                                              that many evaluations), so the view shows it on
                                              either timeline
-``C/summary``                                static ``TextDocument``: final best per run
+``C/summary``                                static ``TextDocument``: final best per run (and
+                                             which algorithm's runs repeat another's exactly:
+                                             its mean is named ``bka (= ibka)``, drawn thinner)
 ===========================================  ======================================================
 """
 
@@ -36,6 +38,7 @@ import rerun as rr
 
 from auv_mj.errors import InputError
 from auv_mj.record.common import label_number, safe_name, series_color, shade
+from auv_mj.report.identical import identical_arrays, same_as_label
 
 ROOT = "convergence"
 
@@ -178,6 +181,14 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
                        f"{int(nfev[-1]) if nfev is not None and len(nfev) else '-'} | "
                        f"{label_number(final)} |")
 
+    # an algorithm whose runs repeat another's exactly (BKA = IBKA) hides or is hidden by its
+    # mean: the legend names it "bka (= ibka)" and it is drawn thinner
+    same = identical_arrays({a: [x for n, e, b in curves[a]
+                                 for x in (n, b, np.zeros(0) if e is None else e)]
+                             for a in algorithms})
+    for alg, earlier in same.items():
+        summary += ["", f"{alg}'s runs repeat {earlier}'s exactly (the same best so far at every "
+                        "iteration and evaluation count)."]
     means = []
     for alg in algorithms:
         path = f"{root}/{alg}/mean_best_so_far"
@@ -193,8 +204,11 @@ def log_convergence(rec: rr.RecordingStream, runs: Sequence[Mapping[str, Any]], 
                              columns=rr.Scalars.columns(scalars=mean))
             logged = True
         if logged:
-            rec.log(path, rr.SeriesLines(names=f"{alg}: mean of {len(curves[alg])} runs",
-                                         colors=[colors[alg]], widths=3.0), static=True)
+            label = alg if alg not in same else same_as_label(alg, same[alg])
+            n = len(curves[alg])
+            rec.log(path, rr.SeriesLines(names=f"{label}: mean of {n} run{'s' * (n != 1)}",
+                                         colors=[colors[alg]],
+                                         widths=1.5 if alg in same else 3.0), static=True)
             means.append(path)
     rec.log(f"{root}/summary", rr.TextDocument("\n".join(summary), media_type=rr.MediaType.MARKDOWN),
             static=True)

@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from auv_mj.report.colors import COLORS, LABELS, algorithm_color, algorithm_label
+from auv_mj.report.identical import identical_arrays
 from auv_mj.report.stats import (
     Curve,
     convergence_by_evaluations,
@@ -123,7 +124,10 @@ def convergence_figure(
     ``band="geomean"`` instead draws the geometric mean and the back-transformed t-interval of
     log10(value) over the positive finite values: on a log axis it is symmetric and never reaches
     zero, which reads better when the runs spread over decades (say so in the caption).
-    The y-range is fitted to the means and the bands' lower edges (:func:`_fitted_range`).
+    The y-range is fitted to the means and the bands' lower edges (:func:`_fitted_range`). An
+    algorithm whose runs repeat an earlier algorithm's exactly (BKA = IBKA, see
+    :func:`~auv_mj.report.identical.identical_arrays`) is dashed on top and named
+    "BKA (= IBKA, n = ...)".
     """
     if x not in ("iterations", "evaluations"):
         raise ValueError(f"x must be 'iterations' or 'evaluations', got {x!r}")
@@ -151,6 +155,8 @@ def convergence_figure(
     ax = fig.add_subplot()
     step = "post" if x == "evaluations" else None
     y_min = _positive_min(curves[n] for n in names) if log_y else math.nan
+    # an algorithm repeating another run for run would hide it: dashed, named "BKA (= IBKA, ...)"
+    same = identical_arrays({n: [curves[n].x, curves[n].values] for n in names})
     for name in names:
         c = curves[name]
         colour = algorithm_color(name)
@@ -159,14 +165,16 @@ def convergence_figure(
         if log_y and math.isfinite(y_min):
             # a t-band reaching zero or below runs off the bottom of the log axis
             lower = np.where(lower > 0, lower, y_min / 100)
-        z = 3 if main else 2
+        z = 4 if name in same else 3 if main else 2  # a repeat on top of what it repeats
         ax.fill_between(
             c.x, lower, upper, color=colour, alpha=0.15, linewidth=0, step=step, zorder=z - 1
         )
         kwargs: dict[str, Any] = {
             "color": colour,
             "linewidth": 2.0 if main else 1.3,
-            "label": f"{algorithm_label(name)} (n = {c.n_runs})",
+            "label": (f"{algorithm_label(name)} (= {algorithm_label(same[name])}, n = {c.n_runs})"
+                      if name in same else f"{algorithm_label(name)} (n = {c.n_runs})"),
+            "linestyle": "--" if name in same else "-",
             "zorder": z,
             "marker": _marker(name),
             "markersize": 3.5,

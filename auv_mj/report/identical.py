@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["PARAMETER_TOLERANCE", "RESPONSE_TOLERANCE", "controller_parameters",
+__all__ = ["PARAMETER_TOLERANCE", "RESPONSE_TOLERANCE", "controller_parameters", "identical_arrays",
            "identical_episodes", "identical_to", "same_as_label", "same_parameters"]
 
 #: Two parameters are the same when they differ by at most this, relative to max(1, |value|).
@@ -87,6 +87,25 @@ def identical_episodes(episodes: Mapping[str, Any]) -> dict[str, str]:
                and np.allclose(a.loops[p].output, b.loops[p].output, rtol=0.0,
                                atol=RESPONSE_TOLERANCE) for p in a.loops):
             out[name] = earlier
+    return out
+
+
+def identical_arrays(series: Mapping[str, Any]) -> dict[str, str]:
+    """``{name: earlier}`` for every entry whose arrays (a sequence of arrays per name, e.g. each
+    run's best-so-far history) equal an earlier entry's exactly (inf equals inf, NaN NaN): the
+    convergence of an algorithm that repeats another run for run (BKA and IBKA with paired seeds
+    when the lens point is never accepted)."""
+    arrays = {n: [np.asarray(a, dtype=float) for a in v] for n, v in series.items()}
+    names = list(arrays)
+    out: dict[str, str] = {}
+    for i, name in enumerate(names):
+        for earlier in names[:i]:
+            a, b = arrays[earlier], arrays[name]
+            if earlier not in out and len(a) == len(b) and all(
+                    x.shape == y.shape and np.array_equal(x, y, equal_nan=True)
+                    for x, y in zip(a, b)):
+                out[name] = earlier
+                break
     return out
 
 

@@ -95,3 +95,13 @@ def test_runs_phrase():
     assert runs_phrase({"a": 5, "b": 30}) == "best of 5-30 runs"
     assert runs_phrase({"a": 1}) == "best of 1 run"
     assert runs_phrase({}) == "best run"
+
+
+def test_convergence_names_and_dashes_an_algorithm_repeating_another():
+    runs = [_run("ibka", 0, [10.0, 5.0]), _run("ibka", 1, [9.0, 4.0]),
+            _run("bka", 0, [10.0, 5.0]), _run("bka", 1, [9.0, 4.0]), _run("pso", 0, [8.0, 6.0])]
+    ax = convergence_figure(runs).axes[0]
+    assert _texts(ax) == ["IBKA (n = 2)", "BKA (= IBKA, n = 2)", "PSO (n = 1)"]
+    styles = {ln.get_label(): (ln.get_linestyle(), ln.get_zorder()) for ln in ax.get_lines()}
+    assert styles["BKA (= IBKA, n = 2)"][0] == "--" and styles["IBKA (n = 2)"][0] == "-"
+    assert styles["BKA (= IBKA, n = 2)"][1] > styles["IBKA (n = 2)"][1]  # drawn on top

@@ -9,6 +9,7 @@ import numpy as np
 
 from auv_mj.closedloop import Controller
 from auv_mj.report.identical import (
+    identical_arrays,
     identical_episodes,
     identical_to,
     same_as_label,
@@ -58,3 +59,10 @@ def test_identical_episodes_need_the_same_conditions_and_response():
            "depth": _episode(_mpc(0.3), y, scenario="depth"),
            "pso": _episode(_mpc(0.7), y)}  # the same response from other parameters
     assert identical_episodes(eps) == {"bka": "ibka"}
+
+
+def test_identical_arrays_run_for_run():
+    a = [np.array([3.0, 2.0, math.inf]), np.array([4.0, 1.0])]
+    series = {"ibka": a, "bka": [x.copy() for x in a], "pso": [a[0], np.array([4.0, 1.5])],
+              "short": a[:1]}
+    assert identical_arrays(series) == {"bka": "ibka"}
