@@ -64,7 +64,6 @@ from auv_mj.record.common import (
     time_indexes,
 )
 from auv_mj.record.geometry import PROPELLER_COLUMN, VehicleGeometry, vehicle_geometry
-from auv_mj.report.identical import identical_episodes, same_as_label
 from auv_mj.record.scene import (
     PROPELLER_DISPLAY_SLOWDOWN,
     TRAIL_MAX_POINTS,
@@ -75,6 +74,7 @@ from auv_mj.record.scene import (
     display_pose,
     pose_quaternions,
 )
+from auv_mj.report.identical import identical_episodes, same_as_label
 from auv_mj.scenarios import PLANES, Scenario
 
 __all__ = [
@@ -195,7 +195,7 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
                 geometry: VehicleGeometry | None = None, same_as: str | None = None,
                 covered: np.ndarray | None = None) -> EpisodeLayout:
     """Log one episode under ``episodes/<name>`` (layout in the module docstring); ``same_as``
-    names an earlier episode with the same controller (see the module docstring), ``covered``
+    names an earlier episode this one repeats (see the module docstring), ``covered``
     marks the samples where an earlier episode's path is drawn (:func:`~auv_mj.record.scene.
     coincident`; its trail and path are left out there)."""
     color = series_color(name, index)
