@@ -94,7 +94,8 @@ RUNS = [
 def test_geometry_from_mjcf_in_frd():
     geo = vehicle_geometry()
     assert geo.length_overall == pytest.approx(5.3)
-    assert geo.hull.radius == pytest.approx(0.265)
+    points = np.vstack([h.points() for h in geo.hull])
+    np.testing.assert_allclose(np.abs(points[:, 1:]).max(axis=0), 0.265, rtol=1e-3)  # D 0.53 m
     surfaces = {s.name: s for s in geo.surfaces}
     assert set(surfaces) == {"rudder_upper", "rudder_lower", "stern_plane_port",
                              "stern_plane_starboard", "bow_plane_port", "bow_plane_starboard"}
@@ -108,6 +109,44 @@ def test_geometry_from_mjcf_in_frd():
         ["rudder", "stern_planes", "bow_plane_port", "bow_plane_starboard"]
     np.testing.assert_allclose(geo.propeller.position, [-2.68, 0.0, 0.0])
     assert len(geo.propeller.boxes) == 3 and len(geo.propeller.cylinders) == 1
+
+
+#: The NPS AUV II's surfaces as npsauv2.xml writes them (FLU), before the geometry was read from
+#: each vehicle's own MJCF: hinge, box centre, box half sizes, actuator column.
+NPS_SURFACES_FLU = {
+    "rudder_upper": ((-2.25, 0, 0.24), (-0.06, 0, 0.15), (0.125, 0.01, 0.15), 0),
+    "rudder_lower": ((-2.25, 0, -0.24), (-0.06, 0, -0.15), (0.125, 0.01, 0.15), 0),
+    "stern_plane_port": ((-2.25, 0.24, 0), (-0.06, 0.15, 0), (0.125, 0.15, 0.01), 1),
+    "stern_plane_starboard": ((-2.25, -0.24, 0), (-0.06, -0.15, 0), (0.125, 0.15, 0.01), 1),
+    "bow_plane_port": ((1.75, 0.24, 0), (-0.05, 0.12, 0), (0.1, 0.12, 0.01), 2),
+    "bow_plane_starboard": ((1.75, -0.24, 0), (-0.05, -0.12, 0), (0.1, 0.12, 0.01), 3),
+}
+
+
+def test_nps_geometry_is_unchanged():
+    """Every NPS surface box and the propeller are where the MJCF had them (FLU -> FRD), with the
+    hinge axes +z_FRD (rudders) and +y_FRD (planes) and one unrotated box each."""
+    geo = vehicle_geometry()
+    flip = np.array([1.0, -1.0, -1.0])
+    assert [s.name for s in geo.surfaces] == list(NPS_SURFACES_FLU)
+    for s in geo.surfaces:
+        hinge, center, half, column = NPS_SURFACES_FLU[s.name]
+        np.testing.assert_allclose(s.hinge, flip * hinge)
+        (box,) = s.boxes
+        np.testing.assert_allclose(box.center, flip * center)
+        np.testing.assert_allclose(box.half_size, half)
+        np.testing.assert_allclose(box.quat_xyzw, [0, 0, 0, 1], atol=1e-12)
+        assert s.column == column
+        np.testing.assert_allclose(s.axis, [0, 0, 1] if s.name.startswith("rudder") else [0, 1, 0],
+                                   atol=1e-12)
+    prop = geo.propeller
+    assert prop.column == 4
+    np.testing.assert_allclose([b.center for b in prop.boxes],
+                               [flip * (0, 0, 0.1), flip * (0, 0.0866, -0.05),
+                                flip * (0, -0.0866, -0.05)])
+    np.testing.assert_allclose([b.half_size for b in prop.boxes], [(0.015, 0.02, 0.16)] * 3)
+    (hub,) = prop.cylinders
+    assert (hub.radius, hub.length) == pytest.approx((0.06, 0.1))
 
 
 def _trailing_edge(surface, angle):

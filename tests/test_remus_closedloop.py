@@ -107,19 +107,58 @@ def test_perturbation_families_the_remus_model_cannot_take_are_clear_errors(fami
         sample_family(parse_family(family), base, seed=1)
 
 
-def test_a_remus_episode_is_recorded_without_the_nps_model(tmp_path):
-    """The recording draws the NPS AUV II only: another vehicle's episode is recorded (paths,
-    loops, metrics) with a warning event instead of a 3-D model with the wrong fins."""
+def test_remus_geometry_is_read_from_its_own_mjcf():
+    """The fins, the propeller and the hull of the recording are the REMUS 100 MJCF's (its literal
+    positions in assets/remus100/remus100.xml, FLU -> FRD), turned by the REMUS actuator columns."""
+    from auv_mj.record.geometry import vehicle_geometry
+
+    geo = vehicle_geometry(REMUS)
+    surfaces = {s.name: s for s in geo.surfaces}
+    assert set(surfaces) == {"rudder_upper", "rudder_lower", "stern_plane_port",
+                             "stern_plane_starboard"}
+    np.testing.assert_allclose(surfaces["rudder_upper"].hinge, [-0.62, 0.0, -0.044])
+    np.testing.assert_allclose(surfaces["rudder_lower"].hinge, [-0.62, 0.0, 0.044])
+    np.testing.assert_allclose(surfaces["stern_plane_port"].hinge, [-0.62, -0.044, 0.0])
+    np.testing.assert_allclose(surfaces["stern_plane_starboard"].boxes[0].center, [-0.03, 0.035, 0.0])
+    np.testing.assert_allclose(surfaces["stern_plane_starboard"].boxes[0].half_size,
+                               [0.0475, 0.035, 0.004])
+    assert {s.column for s in geo.surfaces} == {0, 1} and geo.propeller.column == 2
+    assert [surfaces[n].actuator for n in ("rudder_lower", "stern_plane_port")] == \
+        ["rudder", "stern_planes"]
+    np.testing.assert_allclose(geo.propeller.position, [-0.765, 0.0, 0.0])
+    assert {s.name for s in geo.hull} == {"nose", "hull", "band", "tail_cone"}
+    cone = next(s for s in geo.hull if s.name == "tail_cone")
+    assert cone.kind == "mesh" and cone.vertices[:, 0].min() == pytest.approx(-0.74)
+    assert geo.length_overall == pytest.approx(0.80 + 0.74)  # nose tip at 0.55 + 0.25
+
+
+def test_a_remus_episode_is_recorded_with_its_own_3d_model(tmp_path):
+    """A REMUS 100 episode carries its vehicle; the recording draws the REMUS hull, fins (turned
+    by its rudder and stern-plane columns) and propeller, and logs its three actuators."""
+    from scipy.spatial.transform import Rotation
+
     from auv_mj.record import read_recording, record_episodes
 
     episode = run_episode(preset("remus_heading"), plant=PlantOptions(kind="mujoco", asset=REMUS))
-    assert episode.actuators.shape[1] == 3
+    assert episode.actuators.shape[1] == 3 and episode.vehicle is REMUS
     data = read_recording(record_episodes(tmp_path / "remus.rrd", [episode], names=["remus"]))
     root = "episodes/remus"
-    assert data.temporal[f"{root}/steering/output"].num_rows == len(episode.t)
-    events = data.temporal[f"{root}/events"]
-    levels = [row[0] for row in events.column("TextLog:level").to_pylist()]
-    texts = [row[0] for row in events.column("TextLog:text").to_pylist()]
-    assert "WARN" in levels
-    assert any("no 3-D vehicle model for this vehicle's actuators" in x for x in texts)
-    assert not any(e.startswith(f"{root}/scene/vehicle") for e in data.static)
+    veh = f"{root}/scene/vehicle"
+    k = len(episode.t)
+    assert data.temporal[f"{root}/steering/output"].num_rows == k
+    levels = [row[0] for row in data.temporal[f"{root}/events"].column("TextLog:level").to_pylist()]
+    assert "WARN" not in levels
+    hull = data.static[f"{veh}/hull"]
+    assert "Mesh3D:vertex_positions" in hull and "Ellipsoids3D:half_sizes" in hull
+    assert len(hull["Cylinders3D:radii"]) == 2
+    for name in ("rudder_upper", "rudder_lower", "stern_plane_port", "stern_plane_starboard"):
+        assert "Boxes3D:half_sizes" in data.static[f"{veh}/{name}"]
+    quats = np.array([row[0] for row in data.column(f"{veh}/rudder_upper", "Transform3D:quaternion")],
+                     dtype=float)
+    np.testing.assert_allclose(Rotation.from_quat(quats).as_rotvec(),
+                               np.outer(episode.actuators[:, 0], [0.0, 0.0, 1.0]), atol=1e-6)
+    assert np.abs(episode.actuators[:, 0]).max() > 0.01
+    assert f"{veh}/propeller" in data.temporal
+    for name in ("delta_r", "delta_s", "n_rpm"):
+        assert data.temporal[f"{root}/actuators/{name}"].num_rows == k
+    assert f"{root}/actuators/delta_bp" not in data.temporal

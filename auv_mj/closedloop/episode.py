@@ -74,6 +74,7 @@ class EpisodeResult:
     mpc_solves: int
     mpc_fallbacks: int
     wall_time: float  # s, this episode's share of the batch
+    vehicle: Vehicle | None = None  # the plant's vehicle (None: the NPS AUV II)
 
     @property
     def metrics(self) -> dict[str, dict[str, float]]:
@@ -334,4 +335,5 @@ def _result(scenario: Scenario, plant: PlantOptions, controller: Controller, tr:
         reason=tr.reason[i] or ("non-finite metrics" if diverged else ""),
         diverged_at=float(k * scenario.ts) if diverged else None,
         mpc_solves=sum(m.n_solves for m in mpcs.values()),
-        mpc_fallbacks=sum(m.n_fallbacks for m in mpcs.values()), wall_time=wall)
+        mpc_fallbacks=sum(m.n_fallbacks for m in mpcs.values()), wall_time=wall,
+        vehicle=plant.asset)

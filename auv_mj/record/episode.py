@@ -7,10 +7,11 @@ the ``t`` timeline (duration, s) and the ``step`` sequence (control sample k):
 ``episodes``                           the NED world (static ``ViewCoordinates.FRD``: x north,
                                        y east, z down)
 ``E/scene/vehicle``                    ``Transform3D`` NED <- FRD per sample (``ep.pose``), axes
-``E/scene/vehicle/hull``               static ``Capsules3D`` (from the MJCF)
+``E/scene/vehicle/hull``               static hull geoms of the episode's vehicle's MJCF
+                                       (``Mesh3D``, ``Capsules3D``, ``Cylinders3D``, ...)
 ``E/scene/vehicle/<surface>``          ``Transform3D`` about the hinge axis by the fin angle and a
-                                       static ``Boxes3D`` (rudder_upper/lower, stern_plane_port/
-                                       starboard, bow_plane_port/starboard)
+                                       static ``Boxes3D`` (the MJCF's surfaces, e.g. rudder_upper/
+                                       lower, stern_plane_port/starboard, bow_plane_port/starboard)
 ``E/scene/vehicle/propeller``          ``Transform3D`` spinning about +x (display rate, see
                                        :data:`PROPELLER_DISPLAY_SLOWDOWN`), hub and blades
 ``E/scene/path``                       static ``LineStrips3D``: the whole path
@@ -20,7 +21,8 @@ the ``t`` timeline (duration, s) and the ``step`` sequence (control sample k):
 ``E/<plane>/reference``, ``/output``   ``Scalars`` in display units (psi deg, z m)
 ``E/<plane>/error``                    ``Scalars`` reference - output (display units)
 ``E/<plane>/command``, ``/applied``    ``Scalars`` the MPC's decision and what reached the fin (deg)
-``E/actuators/delta_r`` .. ``delta_bs`` ``Scalars`` actual fin angles (deg; MuJoCo plant only)
+``E/actuators/delta_r`` ..             ``Scalars`` actual fin angles (deg; MuJoCo plant only; the
+                                       vehicle's input columns, :data:`ACTUATOR_NAMES` for the NPS)
 ``E/actuators/n_rpm``                  ``Scalars`` actual shaft speed (rpm; MuJoCo plant only)
 ``E/metrics``                          static ``TextDocument`` (markdown): metrics and status
 ``E/metrics/<plane>/<OV|IAE|ITAE|IAVU|fitness>``, ``E/metrics/fitness``
@@ -53,7 +55,7 @@ from auv_mj.record.common import (
     shade,
     time_indexes,
 )
-from auv_mj.record.geometry import PROPELLER_COLUMN, VehicleGeometry, vehicle_geometry
+from auv_mj.record.geometry import VehicleGeometry, vehicle_geometry
 from auv_mj.record.scene import (
     PROPELLER_DISPLAY_SLOWDOWN,
     TRAIL_MAX_POINTS,
@@ -64,6 +66,7 @@ from auv_mj.record.scene import (
     pose_quaternions,
 )
 from auv_mj.scenarios import PLANES, Scenario
+from auv_mj.vehicle.loader import load
 
 __all__ = [
     "ACTUATOR_NAMES",
@@ -84,7 +87,8 @@ __all__ = [
 ]
 
 ROOT = "episodes"
-#: Names of the columns of ``EpisodeResult.actuators`` (fins in rad, shaft speed in rpm).
+#: Names of the columns of the NPS AUV II's ``EpisodeResult.actuators`` (fins in rad, shaft speed
+#: in rpm); another vehicle's are its model kind's ``input_columns``.
 ACTUATOR_NAMES = ("delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
 METRIC_KEYS = ("OV", "IAE", "ITAE", "IAVU")
 
@@ -179,28 +183,23 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
     color = series_color(name, index)
     name = safe_name(name)
     root = f"{ROOT}/{name}"
-    geo = geometry or vehicle_geometry()
+    vehicle = ep.vehicle if ep.vehicle is not None else load()
+    geo = geometry or vehicle_geometry(vehicle)
     t = np.asarray(ep.t, dtype=float)
     k = len(t)
     steps = np.arange(k)
     reconstructed = ep.pose is None
-    # the 3-D model is the NPS AUV II's (record/geometry.py): drawn only for its actuator layout
-    drawable = ep.actuators is None or np.shape(ep.actuators)[1] == len(ACTUATOR_NAMES)
     if k:
         pose = display_pose(ep, speed=speed, scenario=scenario)
         acts = None if ep.actuators is None else np.asarray(ep.actuators, dtype=float)
-        if not drawable:
-            acts = None  # another vehicle's actuators: no display geometry for them
         if acts is not None:
-            fins, rpm = acts[:, :4], acts[:, PROPELLER_COLUMN]
+            fins, rpm = acts, acts[:, geo.propeller.column]
         else:  # linear plant: the fins are where the applied commands put them
-            fins = np.zeros((k, 4))
-            for p, col in (("steering", 0), ("diving", 1)):
-                if p in ep.loops:
-                    fins[:, col] = ep.loops[p].applied
+            fins = np.zeros((k, len(vehicle.actuators)))
+            for p in ep.loops:
+                fins[:, list(vehicle.fins(p))] = ep.loops[p].applied[:, None]
             rpm = None
-        if drawable:
-            log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
+        log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
         log_paths(rec, f"{root}/scene", ep, t, steps, pose, color)
 
         for p, lp in ep.loops.items():
@@ -221,7 +220,7 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
                     name=f"{name}: {spec.input} applied (deg)", color=shade(color, -0.35),
                     width=1.5)
         if acts is not None:
-            for j, a in enumerate(ACTUATOR_NAMES):
+            for j, a in enumerate(vehicle.kind.input_columns):
                 values = acts[:, j] if a == "n_rpm" else np.degrees(acts[:, j])
                 unit = "rpm" if a == "n_rpm" else "deg"
                 _series(rec, f"{root}/actuators/{a}", t, steps, values,
@@ -245,12 +244,6 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
              + (" (3D pose: display reconstruction)" if reconstructed else "")]
     levels = ["INFO"]
     ev_t, ev_k = [0.0], [0]
-    if not drawable:
-        texts.append(f"{name}: no 3-D vehicle model for this vehicle's actuators (the recording "
-                     "draws the NPS AUV II only); paths, loops and metrics are recorded")
-        levels.append("WARN")
-        ev_t.append(0.0)
-        ev_k.append(0)
     end_t = float(t[-1]) if k else 0.0
     if ep.diverged:
         at = ep.diverged_at if ep.diverged_at is not None else end_t
@@ -269,8 +262,7 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
     start = (0.0, 0.0, 0.0)
     if k and np.all(np.isfinite(pose[0, :3])):
         start = tuple(float(v) for v in pose[0, :3])
-    return EpisodeLayout(name, root, tuple(ep.loops), ep.actuators is not None and drawable,
-                         reconstructed,
+    return EpisodeLayout(name, root, tuple(ep.loops), ep.actuators is not None, reconstructed,
                          bool(ep.diverged), color, start)  # type: ignore[arg-type]
 
 
@@ -289,8 +281,7 @@ def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
     else:
         scs = _per_episode(scenarios, len(episodes), "scenarios")
     rec.log(ROOT, rr.ViewCoordinates.FRD, static=True)  # NED: x north, y east, z down
-    geo = vehicle_geometry()
-    return [log_episode(rec, ep, n, index=i, speed=speeds[i], scenario=scs[i], geometry=geo)
+    return [log_episode(rec, ep, n, index=i, speed=speeds[i], scenario=scs[i])
             for i, (ep, n) in enumerate(zip(episodes, labels))]
 
 

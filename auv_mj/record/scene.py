@@ -10,6 +10,7 @@ fins turn by the applied commands (the linear model has no servo) and the propel
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import rerun as rr
@@ -18,7 +19,7 @@ from scipy.spatial.transform import Rotation
 from auv_mj.closedloop.episode import EpisodeResult
 from auv_mj.errors import InputError
 from auv_mj.record.common import REFERENCE_COLOR, time_indexes, shade
-from auv_mj.record.geometry import VehicleGeometry, axis_angle_quats
+from auv_mj.record.geometry import Shape, VehicleGeometry, axis_angle_quats
 from auv_mj.scenarios import PRESETS, Scenario
 
 #: The propeller is drawn turning this many times slower than the shaft (10 Hz samples would
@@ -76,7 +77,8 @@ def pose_quaternions(pose: np.ndarray) -> np.ndarray:
 def log_vehicle(rec: rr.RecordingStream, base: str, geo: VehicleGeometry, t: np.ndarray,
                  steps: np.ndarray, pose: np.ndarray, fins: np.ndarray | None,
                  rpm: np.ndarray | None) -> None:
-    """The vehicle and its moving parts; ``fins`` (K, 4) rad, ``rpm`` (K,) or None."""
+    """The vehicle and its moving parts; ``fins`` (K, n_actuators): the actuator columns (fins in
+    rad; each surface reads its own column), ``rpm`` (K,) or None."""
     idx = time_indexes(t, steps)
     ok = np.all(np.isfinite(pose), axis=1)
     veh = f"{base}/vehicle"
@@ -84,13 +86,7 @@ def log_vehicle(rec: rr.RecordingStream, base: str, geo: VehicleGeometry, t: np.
                      columns=rr.Transform3D.columns(translation=pose[ok, :3],
                                                     quaternion=pose_quaternions(pose[ok])))
     rec.log(veh, rr.TransformAxes3D(1.0), static=True)
-    hull = geo.hull
-    aft, _ = sorted([hull.start, hull.end], key=lambda p: p[0])
-    # Rerun's capsule runs from its origin along +z: rotate +z onto +x (pi/2 about +y)
-    rec.log(f"{veh}/hull", rr.Capsules3D(
-        lengths=[hull.length], radii=[hull.radius], translations=[aft],
-        quaternions=[axis_angle_quats(np.array([0.0, 1.0, 0.0]), np.array([np.pi / 2]))[0]],
-        colors=[hull.rgba], fill_mode=rr.components.FillMode.Solid), static=True)
+    log_hull(rec, f"{veh}/hull", geo.hull)
     k = len(t)
     for s in geo.surfaces:
         path = f"{veh}/{s.name}"
@@ -123,6 +119,43 @@ def log_vehicle(rec: rr.RecordingStream, base: str, geo: VehicleGeometry, t: np.
             quaternions=[c.quat_xyzw for c in prop.cylinders],
             colors=[c.rgba for c in prop.cylinders], fill_mode=rr.components.FillMode.Solid),
             static=True)
+
+
+def log_hull(rec: rr.RecordingStream, path: str, shapes: Sequence[Shape]) -> None:
+    """The hull geoms (body frame FRD) as static archetypes on one entity: the meshes merged into
+    one ``Mesh3D`` (per-vertex colours), then ``Capsules3D``, ``Cylinders3D``, ``Ellipsoids3D`` and
+    ``Boxes3D`` batches of the primitives present."""
+    solid = rr.components.FillMode.Solid
+    meshes = [s for s in shapes if s.kind == "mesh"]
+    if meshes:
+        offsets = np.cumsum([0] + [len(s.vertices) for s in meshes[:-1]])
+        rec.log(path, rr.Mesh3D(
+            vertex_positions=np.vstack([s.vertices for s in meshes]),
+            triangle_indices=np.vstack([s.faces + o for s, o in zip(meshes, offsets)]),
+            vertex_colors=np.vstack([np.tile(s.rgba, (len(s.vertices), 1)) for s in meshes])),
+            static=True)
+    of = {kind: [s for s in shapes if s.kind == kind]
+          for kind in ("capsule", "cylinder", "ellipsoid", "box")}
+    if of["capsule"]:  # Rerun's capsule runs from its origin along its frame's +z
+        caps = of["capsule"]
+        starts = [s.center - s.size[1] * Rotation.from_quat(s.quat_xyzw).apply([0.0, 0.0, 1.0])
+                  for s in caps]
+        rec.log(path, rr.Capsules3D(
+            lengths=[2.0 * s.size[1] for s in caps], radii=[s.size[0] for s in caps],
+            translations=starts, quaternions=[s.quat_xyzw for s in caps],
+            colors=[s.rgba for s in caps], fill_mode=solid), static=True)
+    if of["cylinder"]:
+        cyl = of["cylinder"]
+        rec.log(path, rr.Cylinders3D(
+            lengths=[2.0 * s.size[1] for s in cyl], radii=[s.size[0] for s in cyl],
+            centers=[s.center for s in cyl], quaternions=[s.quat_xyzw for s in cyl],
+            colors=[s.rgba for s in cyl], fill_mode=solid), static=True)
+    for kind, archetype in (("ellipsoid", rr.Ellipsoids3D), ("box", rr.Boxes3D)):
+        if of[kind]:
+            rec.log(path, archetype(
+                centers=[s.center for s in of[kind]], half_sizes=[s.size for s in of[kind]],
+                quaternions=[s.quat_xyzw for s in of[kind]], colors=[s.rgba for s in of[kind]],
+                fill_mode=solid), static=True)
 
 
 def log_paths(rec: rr.RecordingStream, base: str, ep: EpisodeResult, t: np.ndarray,

@@ -39,6 +39,17 @@
     <material name="propeller" rgba="0.6 0.6 0.65 1" specular="0.8"/>
   </asset>
 
+  <!-- display: the control surfaces a recording turns (auv_mj.record.geometry): body = "ACTUATOR
+       hinge axis in FLU"; positive rudder about +z_FRD (0 0 -1 in FLU), positive planes about +y_FRD -->
+  <custom>
+    <text name="surface:rudder_upper" data="rudder 0 0 -1"/>
+    <text name="surface:rudder_lower" data="rudder 0 0 -1"/>
+    <text name="surface:stern_plane_port" data="stern_planes 0 -1 0"/>
+    <text name="surface:stern_plane_starboard" data="stern_planes 0 -1 0"/>
+    <text name="surface:bow_plane_port" data="bow_plane_port 0 -1 0"/>
+    <text name="surface:bow_plane_starboard" data="bow_plane_starboard 0 -1 0"/>
+  </custom>
+
   <worldbody>
     <body name="hull" childclass="npsauv2">
       <freejoint name="root"/>

@@ -51,6 +51,18 @@
       -0.74 0.0208 -0.0120"/>
   </asset>
 
+  <!-- display: the control surfaces a recording turns (auv_mj.record.geometry): body = "ACTUATOR
+       hinge axis in FLU", turned by +delta about it. The file's signs (README): a positive rudder
+       pushes the tail to port (Y_r < 0), so its trailing edge swings to port: about +z_FRD
+       (0 0 -1 in FLU); a positive stern plane pushes the tail up (Z_s < 0), trailing edge up:
+       about -y_FRD (0 1 0 in FLU) -->
+  <custom>
+    <text name="surface:rudder_upper" data="rudder 0 0 -1"/>
+    <text name="surface:rudder_lower" data="rudder 0 0 -1"/>
+    <text name="surface:stern_plane_port" data="stern_planes 0 1 0"/>
+    <text name="surface:stern_plane_starboard" data="stern_planes 0 1 0"/>
+  </custom>
+
   <worldbody>
     <body name="hull" childclass="remus100">
       <freejoint name="root"/>
