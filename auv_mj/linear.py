@@ -29,7 +29,7 @@ from scipy.linalg import expm
 
 from auv_mj.errors import InputError
 from auv_mj.plant.mujoco_plant import MujocoPlant, trim_state
-from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
+from auv_mj.vehicle.constants import VehicleParams
 from auv_mj.vehicle.frames import euler_rates
 from auv_mj.vehicle.loader import Vehicle, load
 
@@ -200,7 +200,7 @@ def linear_model(plane: str, speed: float, *, params: VehicleParams | None = Non
     if not (np.isfinite(speed) and speed > 0.0):
         raise ValueError(f"surge speed must be positive, got {speed}")
     if params is None:
-        params = NPS_AUV_II if vehicle is None else vehicle.params
+        params = load().params if vehicle is None else vehicle.params
     if method == "analytic" and vehicle is not None and vehicle.model != "healey_lienard":
         raise InputError(f"vehicle {vehicle.name}: the analytic linear model is the healey_lienard "
                          f"model's; use the numeric method for the {vehicle.model} model")

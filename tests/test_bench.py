@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from auv_mj.bench import format_table, sample_population
-from auv_mj.bench.naive import MUJOCO_5MS, NaiveForces, NaiveMPC, naive_episode
+from auv_mj.bench.common import MUJOCO as MUJOCO_5MS
+from auv_mj.bench.naive import NaiveForces, NaiveMPC, naive_episode
 from auv_mj.closedloop import baseline_controller, run_episode
 from auv_mj.closedloop.episode import DEFAULT_MPC, build_mpc, mpc_model
 from auv_mj.plant.mujoco_plant import FORCE_HOOKS, MujocoPlant, trim_state

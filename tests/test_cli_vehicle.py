@@ -102,7 +102,7 @@ def test_bench_plants_of_a_vehicle_and_its_naive_reference(my_vehicle):
     mujoco_plant, linear_plant = bench_plants(vehicle)
     assert mujoco_plant.asset == linear_plant.asset == vehicle
     assert mujoco_plant.params.coeff("Nr") == vehicle.params.coeff("Nr")
-    assert mujoco_plant.rpm_limit == vehicle.params.raised_rpm_limit(5.0)
+    assert mujoco_plant.rpm_limit == vehicle.rpm_limit_for(5.0) == 4500.0  # its file's rpm_limits
     sc = dataclasses.replace(preset("heading"), duration=3.0)
     real = run_episode(sc, baseline_controller(sc), plant=mujoco_plant)
     nominal = run_episode(sc, baseline_controller(sc), plant=MUJOCO)

@@ -183,3 +183,25 @@ def test_a_changed_vehicle_file_is_read_again(tmp_path):
     assert load(folder) is first  # unchanged: the cached object
     _edit(folder, lambda d: d["parameters"]["coefficients"].update(Nr=-0.02))
     assert load(folder).params.coeff("Nr") == -0.02
+
+
+def test_rpm_limit_for_a_speed_comes_from_the_vehicle_file(tmp_path):
+    """The NPS AUV II's file gives the protocol's 4500 rpm at 5 m/s (its 1500 elsewhere, raised by
+    the one policy where a speed needs more); REMUS's has none (its own 1525, never raised); a bad
+    entry is one clear InputError naming the key."""
+    import shutil
+
+    from auv_mj.errors import InputError
+    from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
+
+    nps = load("npsauv2")
+    assert nps.rpm_limit_for(5.0) == RPM_LIMIT_5MPS == 4500.0
+    assert nps.rpm_limit_for(1.8288) == 1500.0
+    assert nps.rpm_limit_for(4.0) == nps.params.raised_rpm_limit(4.0) > 1500.0
+    assert load("remus100").rpm_limit_for(5.0) == 1525.0
+    mine = tmp_path / "mine"
+    shutil.copytree(load("npsauv2").folder, mine)
+    file = mine / "npsauv2.yaml"
+    file.write_text(file.read_text().replace("  5.0: 4500.0", "  5.0: fast"))
+    with pytest.raises(InputError, match=r"rpm_limits\.5\.0: expected a number"):
+        load(mine)

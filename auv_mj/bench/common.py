@@ -16,24 +16,26 @@ import numpy as np
 from auv_mj.closedloop import Controller, LoopGains, MPCOptions, PlantOptions
 from auv_mj.experiment.config import DEFAULT_BOUNDS
 from auv_mj.scenarios import Scenario, preset
-from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
-from auv_mj.vehicle.loader import Vehicle
+from auv_mj.vehicle.loader import Vehicle, load
 
 SCENARIOS = ("heading", "depth")
 HORIZONS = (2, 10, 30)
 POPULATION = 20
-MUJOCO = PlantOptions(kind="mujoco", rpm_limit=RPM_LIMIT_5MPS)
-LINEAR = PlantOptions(kind="linear", rpm_limit=RPM_LIMIT_5MPS)
+#: The speed (m/s) of the benchmark's scenarios (the protocol's presets).
+BENCH_SPEED = max(preset(name).speed for name in SCENARIOS)
+#: The NPS AUV II's plants, its propeller limit the one its vehicle file gives for BENCH_SPEED.
+MUJOCO = PlantOptions(kind="mujoco", rpm_limit=load().rpm_limit_for(BENCH_SPEED))
+LINEAR = PlantOptions(kind="linear", rpm_limit=load().rpm_limit_for(BENCH_SPEED))
 MPC_OPTIONS = MPCOptions()
 
 
 def bench_plants(vehicle: Vehicle | None = None) -> tuple[PlantOptions, PlantOptions]:
     """The (MuJoCo, linear) plants of the benchmark: :data:`MUJOCO` and :data:`LINEAR` for the NPS
     AUV II (None); for another vehicle the same with its own parameters and its propeller limit
-    raised for the 5 m/s scenarios by the one policy (``raised_rpm_limit``)."""
+    for :data:`BENCH_SPEED` (:meth:`Vehicle.rpm_limit_for`)."""
     if vehicle is None:
         return MUJOCO, LINEAR
-    limit = vehicle.params.raised_rpm_limit(5.0)
+    limit = vehicle.rpm_limit_for(BENCH_SPEED)
     return tuple(dataclasses.replace(p, asset=vehicle, params=vehicle.params, rpm_limit=limit)
                  for p in (MUJOCO, LINEAR))  # type: ignore[return-value]
 

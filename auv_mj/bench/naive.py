@@ -37,6 +37,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
+from auv_mj.bench.common import MUJOCO
 from auv_mj.closedloop.options import (
     Controller,
     MPCOptions,
@@ -51,11 +52,8 @@ from auv_mj.scenarios import Scenario
 from auv_mj.vehicle.constants import COEFFICIENTS, VehicleParams
 from auv_mj.vehicle.frames import FLIP, FLIP6
 from auv_mj.vehicle.hydrodynamics import Const, constant_row, strip_stations
-from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
 
 __all__ = ["NaiveForces", "NaiveMPC", "NaiveTrace", "naive_episode"]
-
-MUJOCO_5MS = PlantOptions(kind="mujoco", rpm_limit=RPM_LIMIT_5MPS)
 
 
 # ---- forces: plain scalar Python in MuJoCo's control callback ------------------------------------
@@ -334,7 +332,7 @@ class NaiveTrace:
 
 
 def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
-                  plant: PlantOptions = MUJOCO_5MS, mpc: MPCOptions | None = None) -> NaiveTrace:
+                  plant: PlantOptions = MUJOCO, mpc: MPCOptions | None = None) -> NaiveTrace:
     """One closed-loop episode on the MuJoCo plant, the naive way (see the module docstring).
 
     Same semantics as :func:`auv_mj.closedloop.run_episode` with ``plant.kind == "mujoco"``.

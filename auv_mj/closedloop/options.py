@@ -18,8 +18,8 @@ from auv_mj.errors import InputError
 from auv_mj.limits import check_size
 from auv_mj.metrics import WEIGHTS, Weights, parse_weights
 from auv_mj.scenarios import PLANES, Scenario
-from auv_mj.vehicle.constants import NPS_AUV_II, VehicleParams
-from auv_mj.vehicle.loader import Vehicle
+from auv_mj.vehicle.constants import VehicleParams
+from auv_mj.vehicle.loader import Vehicle, load
 
 PLANT_KINDS = ("linear", "mujoco")
 
@@ -215,7 +215,7 @@ class PlantOptions:
     def __post_init__(self) -> None:
         if self.params is None:
             object.__setattr__(self, "params",
-                               NPS_AUV_II if self.asset is None else self.asset.params)
+                               load().params if self.asset is None else self.asset.params)
         if self.kind not in PLANT_KINDS:
             raise InputError(f"unknown plant {self.kind!r}; expected one of {list(PLANT_KINDS)}")
         if self.input_delay_steps < 0 or int(self.input_delay_steps) != self.input_delay_steps:

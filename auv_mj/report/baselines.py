@@ -12,7 +12,6 @@ from typing import Any
 from auv_mj.closedloop import PlantOptions, baseline_controller, run_episode
 from auv_mj.paper import rows
 from auv_mj.scenarios import preset
-from auv_mj.vehicle.constants import RPM_LIMIT_5MPS
 from auv_mj.vehicle.loader import Vehicle, load
 
 #: (scenario preset, weights) of every baseline row, and the paper row it is compared with.
@@ -43,17 +42,17 @@ def cases_for(vehicle: Vehicle | None) -> tuple[tuple[str, str, str | None], ...
 
 def baseline_rows(vehicle: Vehicle | None = None) -> list[dict[str, Any]]:
     """One row per (case, plant) for ``vehicle`` (default: the NPS AUV II): metrics, fitness,
-    status. The propeller limit: the configs' 4500 rpm at 5 m/s for the NPS AUV II, otherwise
-    the vehicle's own, raised by the one policy (``raised_rpm_limit``) where a speed needs more."""
+    status. The propeller limit: the vehicle's for the speed (:meth:`Vehicle.rpm_limit_for`: its
+    file's ``rpm_limits``, e.g. the NPS AUV II's 4500 rpm at 5 m/s, else its own, raised by the
+    one policy where a speed needs more)."""
+    own = vehicle if vehicle is not None else load()
     out = []
     for name, weights, _ in cases_for(vehicle):
         sc = preset(name)
         for kind in ("linear", "mujoco"):
-            if vehicle is None:
-                limit = RPM_LIMIT_5MPS if sc.speed > 2 else None
-            else:
-                raised = vehicle.params.raised_rpm_limit(sc.speed)
-                limit = None if raised == vehicle.params.rpm_limit else raised
+            limit: float | None = own.rpm_limit_for(sc.speed)
+            if limit == own.params.rpm_limit:
+                limit = None
             plant = PlantOptions(kind=kind, rpm_limit=limit, asset=vehicle)
             ep = run_episode(sc, baseline_controller(sc), plant=plant, weights=weights)
             m = next(iter(ep.loops.values())).metrics

@@ -8,8 +8,10 @@
 * ``<name>.yaml``: the vehicle file: ``name``, ``description``, ``mjcf``, ``scene``, ``model`` (the
   hydrodynamic model kind, :mod:`auv_mj.vehicle.models`), ``design_speed`` (m/s), ``actuators`` (the
   MJCF actuator names in activation order, each a ``fin`` that the ``steering`` or ``diving`` loop
-  commands (or none: held at zero), or a ``propeller``) and ``parameters`` (every parameter of the model kind, with units in
-  the comments);
+  commands (or none: held at zero), or a ``propeller``), ``parameters`` (every parameter of the model kind, with units in
+  the comments) and, optionally, ``rpm_limits`` (a mapping speed in m/s -> propeller limit in
+  rpm: the limit the protocol's runs at that speed use, where the vehicle's own is too low;
+  :meth:`Vehicle.rpm_limit_for`);
 * ``README.md`` (the source of every number) and ``LICENSE.md`` (the terms of the data).
 
 :func:`load` takes a name of a shipped vehicle, a folder or a vehicle file, and returns one
@@ -38,6 +40,7 @@ DEFAULT_VEHICLE = "npsauv2"
 FIN_PLANES = ("steering", "diving")
 ACTUATOR_KINDS = ("fin", "propeller")
 _KEYS = ("name", "description", "mjcf", "scene", "model", "design_speed", "actuators", "parameters")
+_OPTIONAL_KEYS = ("rpm_limits",)
 
 
 def asset_root() -> Path:
@@ -79,6 +82,18 @@ class Vehicle:
     actuators: tuple[Actuator, ...]
     params: Any
     file: Path
+    rpm_limits: tuple[tuple[float, float], ...] = ()  # (speed m/s, limit rpm), the file's
+
+    def rpm_limit_for(self, speed: float) -> float:
+        """The propeller limit (rpm) of a run at ``speed`` (m/s): the vehicle file's
+        ``rpm_limits`` entry for that speed if it has one (the NPS AUV II's 4500 rpm at 5 m/s, the
+        protocol's configs), else the one rpm-limit policy of the parameters
+        (``params.raised_rpm_limit``: the vehicle's own limit, raised only where the speed needs
+        more)."""
+        for at, limit in self.rpm_limits:
+            if at == speed:
+                return limit
+        return float(self.params.raised_rpm_limit(speed))
 
     @property
     def shipped(self) -> bool:
@@ -167,6 +182,7 @@ def read_vehicle_file(file: Path) -> Vehicle:
     except (OSError, yaml.YAMLError) as exc:
         raise InputError(f"{where}: cannot read the vehicle file ({exc.__class__.__name__}: "
                          f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
+    optional = {k: data.pop(k) for k in _OPTIONAL_KEYS if isinstance(data, dict) and k in data}
     data = exact_keys(data, _KEYS, where)
     for key in ("name", "description", "mjcf", "scene", "model"):
         if not isinstance(data[key], str) or not data[key]:
@@ -188,7 +204,16 @@ def read_vehicle_file(file: Path) -> Vehicle:
         mjcf=files["mjcf"], scene=files["scene"], model=data["model"],
         design_speed=number(data["design_speed"], f"{where}: design_speed", positive=True),
         actuators=actuators,
-        params=kind.parse(data["parameters"], f"{where}: parameters"), file=file)
+        params=kind.parse(data["parameters"], f"{where}: parameters"), file=file,
+        rpm_limits=_rpm_limits(optional.get("rpm_limits", {}), f"{where}: rpm_limits"))
+
+
+def _rpm_limits(raw: Any, where: str) -> tuple[tuple[float, float], ...]:
+    if not isinstance(raw, Mapping):
+        raise InputError(f"{where}: must be a mapping speed (m/s) -> propeller limit (rpm)")
+    out = [(number(speed, f"{where} key {speed!r}", positive=True),
+            number(limit, f"{where}.{speed}", positive=True)) for speed, limit in raw.items()]
+    return tuple(sorted(out))
 
 
 def _actuators(raw: Any, where: str) -> tuple[Actuator, ...]:

@@ -7,6 +7,8 @@ mjcf: npsauv2.xml
 scene: scene.xml
 model: healey_lienard          # the hydrodynamic model kind (auv_mj.vehicle.models)
 design_speed: 1.8288          # m/s (6 ft/s)
+rpm_limits:                     # m/s -> rpm: the propeller limit of the protocol's runs at a speed
+  5.0: 4500.0                   # 5 m/s needs 3979 rpm, above the vehicle's 1500 (configs, bench)
 actuators:                      # MJCF actuator names, in the order the plant reads activations;
                                 # plane: the controller loop that commands the fin (none: held at 0)
   - {name: rudder, kind: fin, plane: steering}
