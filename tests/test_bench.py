@@ -136,6 +136,55 @@ def test_naive_force_callback_equals_the_kernel():
     plant.close()
 
 
+@pytest.mark.parametrize("lagged", [False, True])
+def test_naive_remus_forces_equal_the_compiled_kernel(lagged):
+    """The remus100 naive reference (plain Python from RemusParams) gives the generalised force of
+    the compiled kernel to 1e-9 on random states, with a 3-D current, with and without servo lags."""
+    from auv_mj.bench.naive import NAIVE_FORCES
+    from auv_mj.vehicle import load
+
+    remus = load("remus100")
+    if lagged:
+        remus = remus.with_params(dataclasses.replace(remus.params, fin_time_constant=0.1,
+                                                      prop_time_constant=0.2))
+    params = remus.params
+    current = (0.3, -0.2, 0.05)
+    plant = MujocoPlant(params, current_ned=current, vehicle=remus)
+    forces = NAIVE_FORCES["remus100"](plant, params, current)
+    rng = np.random.default_rng(7)
+    nu0, eta0, acts0 = trim_state(params, 1.5, depth=20.0, vehicle=remus)
+    for _ in range(20):
+        acts = acts0 + np.r_[rng.normal(0, 0.3, 2), rng.normal(0, 400.0)]
+        plant.reset(nu0 + rng.normal(0, 0.3, 6), eta0 + rng.normal(0, 0.4, 6), acts)
+        if not lagged:
+            plant.set_command(acts[:2], acts[2])
+        FORCE_HOOKS[id(plant.data)]()
+        kernel = plant.data.qfrc_applied.copy()
+        plant.data.qfrc_applied[:] = 0.0
+        forces(plant.model, plant.data)
+        np.testing.assert_allclose(plant.data.qfrc_applied, kernel, rtol=1e-9,
+                                   atol=1e-9 * np.abs(kernel).max())
+    assert forces.calls == 20
+    plant.close()
+
+
+def test_naive_reference_reproduces_the_real_remus_episode():
+    """On the REMUS 100 the naive episode (naive forces and MPC) follows the real one."""
+    from auv_mj.bench.common import bench_plants
+    from auv_mj.vehicle import load
+
+    remus = load("remus100")
+    mujoco_plant, _ = bench_plants(remus)
+    sc = dataclasses.replace(preset("remus_heading"), duration=4.0)
+    real = run_episode(sc, baseline_controller(sc), plant=mujoco_plant)
+    naive = naive_episode(sc, baseline_controller(sc), plant=mujoco_plant)
+    assert not real.diverged and naive.actuators.shape == (sc.n_steps, 3)
+    assert np.all(_relative_error(naive.pose, real.pose) < 1e-6)
+    assert np.all(_relative_error(naive.command["steering"][:, None],
+                                  real.loops["steering"].command[:, None]) < 1e-6)
+    assert np.abs(real.loops["steering"].command).max() > 0.1
+
+
 @pytest.mark.parametrize("plane", ["steering", "diving"])
 def test_naive_mpc_equals_the_real_mpc(plane):
     model = mpc_model(plane, 5.0, "analytic", 0.1)

@@ -116,8 +116,17 @@ def test_bench_takes_the_vehicle_flag(cli):
     assert res.returncode == 2 and "no_such_auv" in res.stderr
 
 
-def test_bench_refuses_a_model_kind_its_naive_reference_lacks(cli):
-    out = cli("bench", "--quick", "--vehicle", "remus100")
-    assert out.returncode == 2
-    assert "naive reference implements the healey_lienard model only" in out.stderr
-    assert "'remus100'" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+def test_bench_has_a_naive_reference_per_model_kind_and_refuses_a_kind_without():
+    """One naive registration per model kind (both shipped kinds); a vehicle of a kind without
+    one is refused before anything runs, naming the kinds."""
+    import dataclasses
+
+    from auv_mj.bench import NAIVE_MODEL_KINDS, run
+    from auv_mj.errors import InputError
+    from auv_mj.vehicle.models import MODELS
+
+    assert set(NAIVE_MODEL_KINDS) == set(MODELS) == {"healey_lienard", "remus100"}
+    other = dataclasses.replace(load("remus100"), model="other_kind")
+    with pytest.raises(InputError, match=r"naive reference implements the healey_lienard, "
+                                         r"remus100 model only; this vehicle's model is 'other_kind'"):
+        run(quick=True, vehicle=other)

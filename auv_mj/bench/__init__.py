@@ -1,6 +1,7 @@
 """``auv-mj bench``: closed-loop rollout throughput, in one process and one run.
 
-On the ``heading`` (30 s) and ``depth`` (50 s) scenarios at 5 m/s it measures
+On the ``heading`` (30 s) and ``depth`` (50 s) scenarios at 5 m/s (another vehicle: at its
+design speed where its propeller cannot reach 5 m/s) it measures
 
 * the **floor**: ``mujoco.mj_step`` on the plant's own model (one vehicle, same timestep and
   integrator) for the episode's simulated time, with no control callback installed: no
@@ -61,7 +62,8 @@ from auv_mj.bench.measure import floor_seconds
 from auv_mj.bench.measure import mpc_solve_samples as mpc_solve_samples
 from auv_mj.bench.measure import naive_breakdown as naive_breakdown
 from auv_mj.bench.measure import naive_seconds as naive_seconds
-from auv_mj.bench.naive import naive_episode
+from auv_mj.bench import naive_remus as naive_remus  # registers the remus100 naive forces
+from auv_mj.bench.naive import NAIVE_FORCES, naive_episode
 from auv_mj.bench.population import population_seconds as population_seconds
 from auv_mj.bench.report import format_table
 from auv_mj.bench.run import GOALS, run_bench
@@ -72,8 +74,10 @@ from auv_mj.errors import InputError
 from auv_mj.outputs import json_text
 from auv_mj.vehicle.loader import Vehicle
 
-#: model kinds the naive reference (:mod:`auv_mj.bench.naive`) reimplements
-NAIVE_MODEL_KINDS = ("healey_lienard",)
+#: model kinds the naive reference reimplements (one registration each in
+#: :data:`auv_mj.bench.naive.NAIVE_FORCES`: ``healey_lienard`` in :mod:`auv_mj.bench.naive`,
+#: ``remus100`` in :mod:`auv_mj.bench.naive_remus`)
+NAIVE_MODEL_KINDS = tuple(NAIVE_FORCES)
 
 __all__ = ["GOALS", "PROFILE_TARGETS", "BenchConfig", "format_table", "run", "run_bench",
            "sample_population"]
@@ -87,7 +91,7 @@ def profile(target: str, scenario_name: str = "heading", top: int = 25,
     """cProfile of one measurement (after a warm-up run), the ``top`` functions by own time."""
     mujoco_plant, linear_plant = bench_plants(vehicle)
     cfg = BenchConfig.full()
-    sc = bench_scenario(scenario_name, cfg)
+    sc = bench_scenario(scenario_name, cfg, vehicle)
     pop = sample_population(sc, POPULATION, 0)
     base = [baseline_controller(sc)]
     fns: dict[str, Callable[[], Any]] = {
@@ -116,8 +120,10 @@ def run(*, json_output: bool = False, quick: bool = False, quiet: bool = False,
     """``auv-mj bench``: the arguments come parsed and validated from :mod:`auv_mj.cli` (the one
     parser; ``python -m auv_mj.bench`` goes through it too). Returns the exit code.
 
-    The naive reference is a plain-Python copy of the ``healey_lienard`` force model (the NPS AUV
-    II) and the scenarios run at 5 m/s: another model kind is refused with an :class:`InputError`.
+    The naive reference is a plain-Python copy of the vehicle's force model, one per model kind
+    (:data:`NAIVE_MODEL_KINDS`): a kind without one is refused with an :class:`InputError`. The
+    scenarios run at 5 m/s, or at the vehicle's design speed where its propeller cannot reach it
+    (:func:`~auv_mj.bench.common.bench_speed`).
     """
     if vehicle is not None and vehicle.model not in NAIVE_MODEL_KINDS:
         raise InputError(f"--vehicle {vehicle.source}: the benchmark's naive reference implements "

@@ -29,13 +29,23 @@ LINEAR = PlantOptions(kind="linear", rpm_limit=load().rpm_limit_for(BENCH_SPEED)
 MPC_OPTIONS = MPCOptions()
 
 
+def bench_speed(vehicle: Vehicle | None = None) -> float:
+    """The speed (m/s) of the benchmark's scenarios on ``vehicle`` (default: the NPS AUV II):
+    :data:`BENCH_SPEED` where its propeller reaches it within :meth:`Vehicle.rpm_limit_for`, else
+    its design speed (the REMUS 100's propeller saturates at 2.5 m/s: it runs at 1.5 m/s)."""
+    v = vehicle if vehicle is not None else load()
+    if v.params.rpm_for_speed(BENCH_SPEED) <= v.rpm_limit_for(BENCH_SPEED):
+        return BENCH_SPEED
+    return v.design_speed
+
+
 def bench_plants(vehicle: Vehicle | None = None) -> tuple[PlantOptions, PlantOptions]:
     """The (MuJoCo, linear) plants of the benchmark: :data:`MUJOCO` and :data:`LINEAR` for the NPS
     AUV II (None); for another vehicle the same with its own parameters and its propeller limit
-    for :data:`BENCH_SPEED` (:meth:`Vehicle.rpm_limit_for`)."""
+    for :func:`bench_speed` (:meth:`Vehicle.rpm_limit_for`)."""
     if vehicle is None:
         return MUJOCO, LINEAR
-    limit = vehicle.rpm_limit_for(BENCH_SPEED)
+    limit = vehicle.rpm_limit_for(bench_speed(vehicle))
     return tuple(dataclasses.replace(p, asset=vehicle, params=vehicle.params, rpm_limit=limit)
                  for p in (MUJOCO, LINEAR))  # type: ignore[return-value]
 
@@ -97,8 +107,11 @@ def time_stats(times: Sequence[float], scale: float = 1.0) -> dict[str, float]:
             "n": int(arr.size)}
 
 
-def bench_scenario(name: str, cfg: BenchConfig) -> Scenario:
-    return dataclasses.replace(preset(name), duration=float(cfg.durations[name]))
+def bench_scenario(name: str, cfg: BenchConfig, vehicle: Vehicle | None = None) -> Scenario:
+    """The preset ``name`` for ``cfg``'s duration at :func:`bench_speed` of ``vehicle``."""
+    sc = dataclasses.replace(preset(name), duration=float(cfg.durations[name]))
+    speed = bench_speed(vehicle)
+    return sc if speed == sc.speed else dataclasses.replace(sc, speed=speed)
 
 
 def sample_population(scenario: Scenario, n: int = POPULATION, seed: int = 0) -> list[Controller]:

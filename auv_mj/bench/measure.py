@@ -37,7 +37,7 @@ def floor_seconds(scenario: Scenario, repeats: int, plant: PlantOptions = MUJOCO
                           current_ned=plant.current_ned, vehicle=plant.asset)
     vehicle.close()
     nu, eta, acts = trim_state(params, scenario.speed, depth=scenario.depth0,
-                               heading=scenario.heading0)
+                               heading=scenario.heading0, vehicle=vehicle.vehicle)
     m, d = vehicle.model, vehicle.data
     n_steps = round(scenario.duration / vehicle.timestep)
     previous = mujoco.get_mjcb_control()

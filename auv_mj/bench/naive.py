@@ -6,12 +6,15 @@ episode's trajectory). It differs from the real code only where the real code is
 
 * **forces**: a per-call Python function run from MuJoCo's control callback at every integrator
   stage (through the plant's own dispatcher, in place of the numba hook, so that the episode steps
-  exactly as :meth:`MujocoPlant.step` does; :class:`NaiveForces` is also a plain
-  ``mujoco.set_mjcb_control`` callback), computing the hydrodynamic forces of
+  exactly as :meth:`MujocoPlant.step` does; each is also a plain ``mujoco.set_mjcb_control``
+  callback), one vehicle, instead of the numba kernel over a batch. One per hydrodynamic model
+  kind, registered with :func:`register_naive` (:data:`NAIVE_FORCES`): ``healey_lienard``:
+  :class:`NaiveForces` computes the forces of
   :func:`auv_mj.vehicle.hydrodynamics.hydrodynamic_force` as plain scalar Python (floats, a dict of
-  coefficients, lists for the 6x6 matrices), one vehicle, with the added mass solved together with
-  the dynamics exactly as :mod:`auv_mj.plant.kernel` does; instead of the numba kernel over a
-  batch;
+  coefficients, lists for the 6x6 matrices), with the added mass solved together with the dynamics
+  exactly as :mod:`auv_mj.plant.kernel` does; ``remus100``:
+  :class:`auv_mj.bench.naive_remus.NaiveRemusForces`, the equations of MSS ``remus100.m`` that
+  :mod:`auv_mj.plant.remus_kernel` compiles;
 * **MPC**: every step condenses the QP from scratch (powers of A, the Toeplitz matrix G, the Hessian
   and the linear term) and builds a new OSQP problem (``osqp.OSQP()`` + ``setup``), solves it cold
   with the real MPC's OSQP settings, and refines OSQP's iterate to the exact solution on its active
@@ -30,7 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import mujoco
 import numpy as np
@@ -45,7 +48,7 @@ from auv_mj.closedloop.options import (
     baseline_controller,
 )
 from auv_mj.control.mpc import DEFAULT_OSQP_SETTINGS
-from auv_mj.linear import linear_model
+from auv_mj.closedloop.episode import mpc_model
 from auv_mj.plant.model import rigid_mass_matrices
 from auv_mj.plant.mujoco_plant import FORCE_HOOKS, MujocoPlant, trim_state
 from auv_mj.scenarios import Scenario
@@ -53,7 +56,24 @@ from auv_mj.vehicle.constants import COEFFICIENTS, VehicleParams
 from auv_mj.vehicle.frames import FLIP, FLIP6
 from auv_mj.vehicle.hydrodynamics import Const, constant_row, strip_stations
 
-__all__ = ["NaiveForces", "NaiveMPC", "NaiveTrace", "naive_episode"]
+__all__ = ["NAIVE_FORCES", "NaiveForces", "NaiveMPC", "NaiveTrace", "naive_episode",
+           "register_naive"]
+
+#: The naive force callback class of each hydrodynamic model kind: ``cls(plant, params,
+#: current_ned)`` is a MuJoCo control callback ``(model, data)`` with a ``calls`` counter.
+NAIVE_FORCES: dict[str, type] = {}
+
+
+def register_naive(kind: str) -> Callable[[type], type]:
+    """Class decorator: the naive force callback of the model kind ``kind``."""
+
+    def wrap(cls: type) -> type:
+        if kind in NAIVE_FORCES:
+            raise ValueError(f"naive forces for {kind!r} are registered twice")
+        NAIVE_FORCES[kind] = cls
+        return cls
+
+    return wrap
 
 
 # ---- forces: plain scalar Python in MuJoCo's control callback ------------------------------------
@@ -137,6 +157,7 @@ def _matvec(m: list[list[float]], x: list[float]) -> list[float]:
     return [sum(m[a][b] * x[b] for b in range(6)) for a in range(6)]
 
 
+@register_naive("healey_lienard")
 class NaiveForces:
     """MuJoCo control callback ``(model, data)`` for one vehicle of a MuJoCo plant: hydrodynamics,
     buoyancy at the CB and the implicit added mass (as :func:`auv_mj.plant.kernel.
@@ -316,6 +337,15 @@ class NaiveMPC:
         return out
 
 
+def naive_forces(kind: str) -> type:
+    """The naive force callback class of the model kind ``kind`` (:data:`NAIVE_FORCES`)."""
+    try:
+        return NAIVE_FORCES[kind]
+    except KeyError:
+        raise ValueError(f"no naive forces for the hydrodynamic model {kind!r}; "
+                         f"registered: {sorted(NAIVE_FORCES)}") from None
+
+
 # ---- the episode --------------------------------------------------------------------------------
 @dataclasses.dataclass
 class NaiveTrace:
@@ -324,7 +354,7 @@ class NaiveTrace:
     t: np.ndarray
     pose: np.ndarray  # (K, 6) NED x, y, z, phi, theta, psi (psi unwrapped)
     nu: np.ndarray  # (K, 6) FRD body velocities
-    actuators: np.ndarray  # (K, 5) actual fins (rad) and shaft speed (rpm)
+    actuators: np.ndarray  # (K, n_act) actual fins (rad) and shaft speed (rpm, last)
     states: dict[str, np.ndarray]  # per plane, the MPC's states (K, nx)
     command: dict[str, np.ndarray]  # per plane, u_k (K,)
     force_calls: int
@@ -352,8 +382,7 @@ def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
     planes = scenario.planes
     mpcs = {}
     for p in planes:
-        lm = linear_model(p, model_speed, method=mpc.model_method, ts=scenario.ts,
-                          vehicle=plant.asset)
+        lm = mpc_model(p, model_speed, mpc.model_method, scenario.ts, plant.asset)
         g = controller.gains[p]
         mpcs[p] = NaiveMPC(lm.Ad, lm.Bd, g.q, g.r, g.horizon, -mpc.fin_limit_rad,
                            mpc.fin_limit_rad, mpc.osqp)
@@ -361,13 +390,13 @@ def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
     vehicle = MujocoPlant(params, timestep=plant.timestep, current_ned=plant.current_ned,
                           vehicle=plant.asset)
     vehicle.close()  # detach the numba kernel: the naive callback applies every force
-    forces = NaiveForces(vehicle, params, plant.current_ned)
+    forces = naive_forces(vehicle.vehicle.model)(vehicle, params, plant.current_ned)
     nu0, eta0, acts0 = trim_state(params, scenario.speed, depth=scenario.depth0,
-                                  heading=scenario.heading0)
+                                  heading=scenario.heading0, vehicle=vehicle.vehicle)
     acts0 = acts0.copy()
-    acts0[4] = rpm
+    acts0[-1] = rpm
     vehicle.reset(nu0, eta0, acts0)
-    vehicle.set_command(np.zeros(4), rpm)
+    vehicle.set_command(np.zeros(vehicle.n_fins), rpm)
 
     k_total = scenario.n_steps
     max_h = max(m.horizon for m in mpcs.values())
@@ -375,10 +404,10 @@ def naive_episode(scenario: Scenario, controller: Controller | None = None, *,
     refs = {p: scenario.loop(p).reference_states(t_ref) for p in planes}
     pose = np.empty((k_total, 6))
     nu = np.empty((k_total, 6))
-    acts = np.empty((k_total, 5))
+    acts = np.empty((k_total, len(acts0)))
     states = {p: np.empty((k_total, len(refs[p][0]))) for p in planes}
     command = {p: np.empty(k_total) for p in planes}
-    fins = np.zeros(4)
+    fins = np.zeros(vehicle.n_fins)
     fin_of_plane = {p: vehicle.vehicle.fins(p)[0] for p in planes}  # the fin each loop commands
     s = vehicle.state()
     psi = float(s.eta[0, 5])

@@ -19,6 +19,7 @@ from auv_mj.bench.common import (
     say,
     bench_plants,
     bench_scenario,
+    bench_speed,
     time_stats,
     sample_population,
 )
@@ -120,7 +121,7 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         "machine": {**machine_info(), "loadavg_start": _loadavg()},
         "versions": versions(),
         "settings": {
-            "quick": cfg.quick, "durations_s": dict(cfg.durations), "speed_m_s": 5.0,
+            "quick": cfg.quick, "durations_s": dict(cfg.durations), "speed_m_s": bench_speed(vehicle),
             "vehicle": "npsauv2" if vehicle is None else vehicle.source,
             "timestep_s": mujoco_plant.timestep, "integrator": "RK4", "population": cfg.population,
             "repeats": {"episodes": cfg.repeats, "floor": cfg.floor_repeats,
@@ -132,7 +133,7 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         },
     }
     for name in SCENARIOS:
-        sc = bench_scenario(name, cfg)
+        sc = bench_scenario(name, cfg, vehicle)
         pop = sample_population(sc, cfg.population, cfg.seed)
         base = [baseline_controller(sc)]
         say(quiet, f"{name}: floor")
@@ -179,15 +180,15 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         out[name] = res
 
     say(quiet, "MPC solves")
-    out["mpc_solve_us"] = _solve_table(mpc_solve_samples, cfg, mujoco_plant)
-    out["mpc_solve_us_compiled"] = _solve_table(batch_solve_samples, cfg, mujoco_plant)
+    out["mpc_solve_us"] = _solve_table(mpc_solve_samples, cfg, mujoco_plant, vehicle)
+    out["mpc_solve_us_compiled"] = _solve_table(batch_solve_samples, cfg, mujoco_plant, vehicle)
 
     say(quiet, "scaling: MuJoCo batches of " + ", ".join(map(str, cfg.batch_sizes)))
-    out["scaling"] = scaling_table(bench_scenario("heading", cfg), cfg.batch_sizes, cfg.seed,
+    out["scaling"] = scaling_table(bench_scenario("heading", cfg, vehicle), cfg.batch_sizes, cfg.seed,
                                    cfg.scaling_repeats, plant=mujoco_plant)
 
     say(quiet, f"population of {cfg.population} on 1 and {cfg.workers} workers")
-    sc = bench_scenario("heading", cfg)
+    sc = bench_scenario("heading", cfg, vehicle)
     pool = population_seconds(sc, sample_population(sc, cfg.population, cfg.seed), cfg.workers,
                               cfg.pool_repeats, mujoco_plant)
     key_n = f"workers_{cfg.workers}"
@@ -210,8 +211,8 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
         out[f"population_{cfg.population}"]["dask"] = {
             f"{key_n}_s": t_dask, "local_pool_over_dask": med[key_n] / t_dask,
             "startup_s": dask["startup_s"], "detail": time_stats(dask["seconds"])}
-    say(quiet, "the linear heading episode in do-mpc (if installed)")
-    dompc = dompc_episode(bench_scenario("heading", cfg))
+    say(quiet, "the linear heading episode in do-mpc (if installed; the NPS AUV II only)")
+    dompc = dompc_episode(bench_scenario("heading", cfg)) if vehicle is None else None
     if dompc is not None:
         dompc["over_auv_mj"] = dompc["seconds"] * 1e3 / out["heading"]["linear_episode_ms"]
         dompc["over_auv_mj_old_path"] = (dompc["seconds"] * 1e3
@@ -223,13 +224,14 @@ def run_bench(cfg: BenchConfig | None = None, *, quick: bool = False,
     return out
 
 
-def _solve_table(sampler: Any, cfg: BenchConfig, plant: PlantOptions) -> dict[str, Any]:
+def _solve_table(sampler: Any, cfg: BenchConfig, plant: PlantOptions,
+                 vehicle: Vehicle | None = None) -> dict[str, Any]:
     """Solve-time statistics per horizon, both scenarios pooled and each alone."""
     table: dict[str, Any] = {}
     for h in HORIZONS:
         times, paths, per_sc, mismatch = [], [], {}, 0.0
         for name in SCENARIOS:
-            s = sampler(bench_scenario(name, cfg), h, cfg.solve_replays, plant)
+            s = sampler(bench_scenario(name, cfg, vehicle), h, cfg.solve_replays, plant)
             times += s["times"]
             paths += s["paths"]
             mismatch = max(mismatch, s["replay_max_abs_diff"])
