@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import rerun as rr
@@ -111,6 +113,26 @@ def test_geometry_from_mjcf_in_frd():
     assert len(geo.propeller.boxes) == 3 and len(geo.propeller.cylinders) == 1
 
 
+def test_nps_hull_is_the_torpedo_mesh_the_script_writes():
+    """The committed hull.obj is what scripts/hull_mesh.py writes, and the recording's hull is that
+    body of revolution: 5.3 m over x = -2.65 .. 2.65, the full 0.265 m radius amidships, tapering
+    to a nose tip and to the propeller hub's 0.06 m at the tail."""
+    import importlib.util
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("hull_mesh", root / "scripts" / "hull_mesh.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    assert (root / "auv_mj" / "assets" / "npsauv2" / "hull.obj").read_text() == script.obj_text()
+    (hull,) = vehicle_geometry().hull
+    assert hull.kind == "mesh" and len(hull.faces) > 1000
+    x, radius = hull.vertices[:, 0], np.hypot(hull.vertices[:, 1], hull.vertices[:, 2])
+    assert (x.min(), x.max()) == pytest.approx((-2.65, 2.65), abs=1e-6)
+    assert radius[np.abs(x) < 1.0].min() == pytest.approx(0.265, abs=1e-6)
+    assert radius[x > 2.6].max() < 0.15 and radius[x < -2.64].max() == pytest.approx(0.06, abs=1e-6)
+    assert radius.max() == pytest.approx(0.265, abs=1e-6)
+
+
 #: The NPS AUV II's surfaces as npsauv2.xml writes them (FLU), before the geometry was read from
 #: each vehicle's own MJCF: hinge, box centre, box half sizes, actuator column.
 NPS_SURFACES_FLU = {
@@ -209,7 +231,9 @@ def test_mujoco_episode_vehicle_pose_and_fins(recording, ep_mujoco):
                                euler_to_matrix(phi, theta, psi), atol=1e-5)
     # NED world declared, hull and every control surface present
     assert recording.static["episodes"]["ViewCoordinates:xyz"] == [[5, 3, 2]]  # Forward Right Down
-    assert recording.static[f"{veh}/hull"]["Capsules3D:radii"] == [pytest.approx(0.265)]
+    hull = np.array(recording.static[f"{veh}/hull"]["Mesh3D:vertex_positions"], dtype=float)
+    assert hull[:, 0].max() - hull[:, 0].min() == pytest.approx(5.3)  # the torpedo mesh, FRD
+    assert np.abs(hull[:, 1:]).max() == pytest.approx(0.265)
     rudder = f"{veh}/rudder_upper"
     assert "Boxes3D:half_sizes" in recording.static[rudder]
     fin_q = _vec(recording, rudder, "Transform3D:quaternion")

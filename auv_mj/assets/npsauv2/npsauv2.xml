@@ -37,6 +37,9 @@
     <material name="hull" rgba="0.95 0.75 0.1 1" specular="0.3" shininess="0.4"/>
     <material name="fin" rgba="0.15 0.15 0.18 1"/>
     <material name="propeller" rgba="0.6 0.6 0.65 1" specular="0.8"/>
+    <!-- the display hull: a torpedo 5.3 m x 0.53 m (Myring-type nose, parallel mid-body, tapered
+         afterbody) written by scripts/hull_mesh.py; display only (the inertia is explicit) -->
+    <mesh name="hull" file="hull.obj"/>
   </asset>
 
   <!-- display: the control surfaces a recording turns (auv_mj.record.geometry): body = "ACTUATOR
@@ -57,7 +60,7 @@
            reference's inertia about CO: I_G = I_CO - m (|r_G|^2 E - r_G r_G^T) -->
       <inertial pos="0 0 -0.061" mass="5443.425076452599"
                 fullinertia="2017.7450152905199 13566.74501529052 13587 -13.58 -13.58 13.58"/>
-      <geom name="hull" type="capsule" fromto="-2.385 0 0 2.385 0 0" size="0.265" material="hull"/>
+      <geom name="hull" type="mesh" mesh="hull" material="hull"/>
       <site name="co" pos="0 0 0" size="0.05"/>
       <!-- chase camera: follows the vehicle's position (world-fixed orientation), behind and above
            on the starboard quarter, looking at the hull -->
