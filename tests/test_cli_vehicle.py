@@ -130,3 +130,68 @@ def test_bench_has_a_naive_reference_per_model_kind_and_refuses_a_kind_without()
     with pytest.raises(InputError, match=r"naive reference implements the healey_lienard, "
                                          r"remus100 model only; this vehicle's model is 'other_kind'"):
         run(quick=True, vehicle=other)
+
+
+@pytest.mark.slow
+def test_a_copy_of_remus100_with_other_numbers_runs_every_command(cli, tmp_path):
+    """The issue's "Done when": copy assets/remus100/, change numbers (a smaller rudder, a 15 deg
+    fin limit) and run simulate, linearize, evaluate, baselines and bench (quick) with
+    ``--vehicle PATH``; each runs on the copy's numbers, and the shipped REMUS's results differ."""
+    folder = tmp_path / "myremus"
+    shutil.copytree(load("remus100").folder, folder)
+    (folder / "remus100.yaml").rename(folder / "myremus.yaml")
+    file = folder / "myremus.yaml"
+    data = yaml.safe_load(file.read_text())
+    data["name"] = "myremus"
+    data["parameters"]["rudder_area"] = 0.01  # m^2, was 0.0133
+    data["parameters"]["fin_limit_rad"] = 0.2617993877991494  # 15 deg, was 20
+    file.write_text(yaml.safe_dump(data, sort_keys=False))
+
+    # simulate: a 25 deg rudder command saturates at the copy's 15 deg
+    inp = tmp_path / "in.csv"
+    with inp.open("w") as fh:
+        fh.write("t,delta_r,delta_s,n_rpm\n")
+        for t in np.arange(0.0, 10.01, 0.5):
+            fh.write(f"{t},{0.436 if t >= 1 else 0.0},0,1000\n")
+    runs = {}
+    for label, vehicle in (("shipped", "remus100"), ("mine", str(folder))):
+        out = tmp_path / f"{label}.csv"
+        res = cli("simulate", "--vehicle", vehicle, "--inputs", str(inp), "--out", str(out))
+        assert res.returncode == 0, res.stderr
+        runs[label] = _read(out)
+    header, mine = runs["mine"]
+    _, shipped = runs["shipped"]
+    dr = header.index("delta_r")
+    assert mine[:, dr].max() == pytest.approx(0.2617993877991494)
+    assert shipped[:, dr].max() == pytest.approx(0.3490658503988659)
+    assert np.abs(mine[-1, header.index("psi")]) < np.abs(shipped[-1, header.index("psi")])
+
+    # linearize (numeric: the analytic model is the NPS AUV II's): a smaller rudder gain
+    def rudder_gain(vehicle):
+        res = cli("linearize", "--plane", "steering", "--u0", "1.5", "--method", "numeric",
+                  "--json", "--vehicle", vehicle)
+        assert res.returncode == 0, res.stderr
+        return json.loads(res.stdout)["B"][1][0]
+
+    assert 0.0 < rudder_gain(str(folder)) < rudder_gain("remus100")
+
+    # evaluate and baselines on the copy
+    def fitness(vehicle):
+        res = cli("evaluate", "--scenario", "remus_heading", "--plant", "mujoco", "--duration",
+                  "20", "--json", "--vehicle", vehicle)
+        assert res.returncode == 0, res.stderr
+        return json.loads(res.stdout)["fitness"]
+
+    assert fitness(str(folder)) != fitness("remus100")
+    res = cli("baselines", "--json", "--vehicle", str(folder))
+    assert res.returncode == 0, res.stderr
+    rows = json.loads(res.stdout)
+    assert {r["scenario"] for r in rows} >= {"remus_heading", "remus_depth"}
+    assert all(not r["diverged"] for r in rows)
+
+    # bench, quick: the copy's naive reference (remus100 kind) at its design speed
+    res = cli("bench", "--quick", "--json", "--quiet", "--vehicle", str(folder))
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert doc["settings"]["vehicle"] == str(file) and doc["settings"]["speed_m_s"] == 1.5
+    assert doc["heading"]["naive_episode_ms"] > 0 and doc["depth"]["naive_episode_ms"] > 0
