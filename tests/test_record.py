@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import rerun as rr
@@ -96,7 +98,8 @@ RUNS = [
 def test_geometry_from_mjcf_in_frd():
     geo = vehicle_geometry()
     assert geo.length_overall == pytest.approx(5.3)
-    assert geo.hull.radius == pytest.approx(0.265)
+    points = np.vstack([h.points() for h in geo.hull])
+    np.testing.assert_allclose(np.abs(points[:, 1:]).max(axis=0), 0.265, rtol=1e-3)  # D 0.53 m
     surfaces = {s.name: s for s in geo.surfaces}
     assert set(surfaces) == {"rudder_upper", "rudder_lower", "stern_plane_port",
                              "stern_plane_starboard", "bow_plane_port", "bow_plane_starboard"}
@@ -110,6 +113,64 @@ def test_geometry_from_mjcf_in_frd():
         ["rudder", "stern_planes", "bow_plane_port", "bow_plane_starboard"]
     np.testing.assert_allclose(geo.propeller.position, [-2.68, 0.0, 0.0])
     assert len(geo.propeller.boxes) == 3 and len(geo.propeller.cylinders) == 1
+
+
+def test_nps_hull_is_the_torpedo_mesh_the_script_writes():
+    """The committed hull.obj is what scripts/hull_mesh.py writes, and the recording's hull is that
+    body of revolution: 5.3 m over x = -2.65 .. 2.65, the full 0.265 m radius amidships, tapering
+    to a nose tip and to the propeller hub's 0.06 m at the tail."""
+    import importlib.util
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("hull_mesh", root / "scripts" / "hull_mesh.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    assert (root / "auv_mj" / "assets" / "npsauv2" / "hull.obj").read_text() == script.obj_text()
+    (hull,) = vehicle_geometry().hull
+    assert hull.kind == "mesh" and len(hull.faces) > 1000
+    x, radius = hull.vertices[:, 0], np.hypot(hull.vertices[:, 1], hull.vertices[:, 2])
+    assert (x.min(), x.max()) == pytest.approx((-2.65, 2.65), abs=1e-6)
+    assert radius[np.abs(x) < 1.0].min() == pytest.approx(0.265, abs=1e-6)
+    assert radius[x > 2.6].max() < 0.15 and radius[x < -2.64].max() == pytest.approx(0.06, abs=1e-6)
+    assert radius.max() == pytest.approx(0.265, abs=1e-6)
+
+
+#: The NPS AUV II's surfaces as npsauv2.xml writes them (FLU), before the geometry was read from
+#: each vehicle's own MJCF: hinge, box centre, box half sizes, actuator column.
+NPS_SURFACES_FLU = {
+    "rudder_upper": ((-2.25, 0, 0.24), (-0.06, 0, 0.15), (0.125, 0.01, 0.15), 0),
+    "rudder_lower": ((-2.25, 0, -0.24), (-0.06, 0, -0.15), (0.125, 0.01, 0.15), 0),
+    "stern_plane_port": ((-2.25, 0.24, 0), (-0.06, 0.15, 0), (0.125, 0.15, 0.01), 1),
+    "stern_plane_starboard": ((-2.25, -0.24, 0), (-0.06, -0.15, 0), (0.125, 0.15, 0.01), 1),
+    "bow_plane_port": ((1.75, 0.24, 0), (-0.05, 0.12, 0), (0.1, 0.12, 0.01), 2),
+    "bow_plane_starboard": ((1.75, -0.24, 0), (-0.05, -0.12, 0), (0.1, 0.12, 0.01), 3),
+}
+
+
+def test_nps_geometry_is_unchanged():
+    """Every NPS surface box and the propeller are where the MJCF had them (FLU -> FRD), with the
+    hinge axes +z_FRD (rudders) and +y_FRD (planes) and one unrotated box each."""
+    geo = vehicle_geometry()
+    flip = np.array([1.0, -1.0, -1.0])
+    assert [s.name for s in geo.surfaces] == list(NPS_SURFACES_FLU)
+    for s in geo.surfaces:
+        hinge, center, half, column = NPS_SURFACES_FLU[s.name]
+        np.testing.assert_allclose(s.hinge, flip * hinge)
+        (box,) = s.boxes
+        np.testing.assert_allclose(box.center, flip * center)
+        np.testing.assert_allclose(box.half_size, half)
+        np.testing.assert_allclose(box.quat_xyzw, [0, 0, 0, 1], atol=1e-12)
+        assert s.column == column
+        np.testing.assert_allclose(s.axis, [0, 0, 1] if s.name.startswith("rudder") else [0, 1, 0],
+                                   atol=1e-12)
+    prop = geo.propeller
+    assert prop.column == 4
+    np.testing.assert_allclose([b.center for b in prop.boxes],
+                               [flip * (0, 0, 0.1), flip * (0, 0.0866, -0.05),
+                                flip * (0, -0.0866, -0.05)])
+    np.testing.assert_allclose([b.half_size for b in prop.boxes], [(0.015, 0.02, 0.16)] * 3)
+    (hub,) = prop.cylinders
+    assert (hub.radius, hub.length) == pytest.approx((0.06, 0.1))
 
 
 def _trailing_edge(surface, angle):
@@ -174,7 +235,9 @@ def test_mujoco_episode_vehicle_pose_and_fins(recording, ep_mujoco):
                                euler_to_matrix(phi, theta, psi), atol=1e-5)
     # NED world declared, hull and every control surface present
     assert recording.static["episodes"]["ViewCoordinates:xyz"] == [[5, 3, 2]]  # Forward Right Down
-    assert recording.static[f"{veh}/hull"]["Capsules3D:radii"] == [pytest.approx(0.265)]
+    hull = np.array(recording.static[f"{veh}/hull"]["Mesh3D:vertex_positions"], dtype=float)
+    assert hull[:, 0].max() - hull[:, 0].min() == pytest.approx(5.3)  # the torpedo mesh, FRD
+    assert np.abs(hull[:, 1:]).max() == pytest.approx(0.265)
     rudder = f"{veh}/rudder_upper"
     assert "Boxes3D:half_sizes" in recording.static[rudder]
     fin_q = _vec(recording, rudder, "Transform3D:quaternion")

@@ -7,10 +7,11 @@ the ``t`` timeline (duration, s) and the ``step`` sequence (control sample k):
 ``episodes``                           the NED world (static ``ViewCoordinates.FRD``: x north,
                                        y east, z down)
 ``E/scene/vehicle``                    ``Transform3D`` NED <- FRD per sample (``ep.pose``), axes
-``E/scene/vehicle/hull``               static ``Capsules3D`` (from the MJCF)
+``E/scene/vehicle/hull``               static hull geoms of the episode's vehicle's MJCF
+                                       (``Mesh3D``, ``Capsules3D``, ``Cylinders3D``, ...)
 ``E/scene/vehicle/<surface>``          ``Transform3D`` about the hinge axis by the fin angle and a
-                                       static ``Boxes3D`` (rudder_upper/lower, stern_plane_port/
-                                       starboard, bow_plane_port/starboard)
+                                       static ``Boxes3D`` (the MJCF's surfaces, e.g. rudder_upper/
+                                       lower, stern_plane_port/starboard, bow_plane_port/starboard)
 ``E/scene/vehicle/propeller``          ``Transform3D`` spinning about +x (display rate, see
                                        :data:`PROPELLER_DISPLAY_SLOWDOWN`), hub and blades
 ``E/scene/path``                       ``LineStrips3D``: the path still ahead (decimated)
@@ -24,7 +25,8 @@ the ``t`` timeline (duration, s) and the ``step`` sequence (control sample k):
 ``E/<plane>/reference``, ``/output``   ``Scalars`` in display units (psi deg, z m)
 ``E/<plane>/error``                    ``Scalars`` reference - output (display units)
 ``E/<plane>/command``, ``/applied``    ``Scalars`` the MPC's decision and what reached the fin (deg)
-``E/actuators/delta_r`` .. ``delta_bs`` ``Scalars`` actual fin angles (deg; MuJoCo plant only)
+``E/actuators/delta_r`` ..             ``Scalars`` actual fin angles (deg; MuJoCo plant only; the
+                                       vehicle's input columns, :data:`ACTUATOR_NAMES` for the NPS)
 ``E/actuators/n_rpm``                  ``Scalars`` actual shaft speed (rpm; MuJoCo plant only)
 ``E/metrics``                          static ``TextDocument`` (markdown): metrics and status
 ``E/metrics/<plane>/<OV|IAE|ITAE|IAVU|fitness>``, ``E/metrics/fitness``
@@ -63,7 +65,7 @@ from auv_mj.record.common import (
     shade,
     time_indexes,
 )
-from auv_mj.record.geometry import PROPELLER_COLUMN, VehicleGeometry, vehicle_geometry
+from auv_mj.record.geometry import VehicleGeometry, vehicle_geometry
 from auv_mj.record.scene import (
     PROPELLER_DISPLAY_SLOWDOWN,
     TRAIL_MAX_POINTS,
@@ -76,6 +78,7 @@ from auv_mj.record.scene import (
 )
 from auv_mj.report.identical import identical_episodes, same_as_label
 from auv_mj.scenarios import PLANES, Scenario
+from auv_mj.vehicle.loader import load
 
 __all__ = [
     "ACTUATOR_NAMES",
@@ -97,7 +100,8 @@ __all__ = [
 ]
 
 ROOT = "episodes"
-#: Names of the columns of ``EpisodeResult.actuators`` (fins in rad, shaft speed in rpm).
+#: Names of the columns of the NPS AUV II's ``EpisodeResult.actuators`` (fins in rad, shaft speed
+#: in rpm); another vehicle's are its model kind's ``input_columns``.
 ACTUATOR_NAMES = ("delta_r", "delta_s", "delta_bp", "delta_bs", "n_rpm")
 METRIC_KEYS = ("OV", "IAE", "ITAE", "IAVU")
 #: Shades (:func:`~auv_mj.record.common.shade`) of an episode's colour for its actual delta_r,
@@ -202,29 +206,24 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
     name = safe_name(name)
     label = name if same_as is None else same_as_label(name, safe_name(same_as))
     root = f"{ROOT}/{name}"
-    geo = geometry or vehicle_geometry()
+    vehicle = ep.vehicle if ep.vehicle is not None else load()
+    geo = geometry or vehicle_geometry(vehicle)
     t = np.asarray(ep.t, dtype=float)
     k = len(t)
     steps = np.arange(k)
     reconstructed = ep.pose is None
-    # the 3-D model is the NPS AUV II's (record/geometry.py): drawn only for its actuator layout
-    drawable = ep.actuators is None or np.shape(ep.actuators)[1] == len(ACTUATOR_NAMES)
     if k:
         pose = display_pose(ep, speed=speed, scenario=scenario)
         acts = None if ep.actuators is None else np.asarray(ep.actuators, dtype=float)
-        if not drawable:
-            acts = None  # another vehicle's actuators: no display geometry for them
         if acts is not None:
-            fins, rpm = acts[:, :4], acts[:, PROPELLER_COLUMN]
+            fins, rpm = acts, acts[:, geo.propeller.column]
         else:  # linear plant: the fins are where the applied commands put them
-            fins = np.zeros((k, 4))
-            for p, col in (("steering", 0), ("diving", 1)):
-                if p in ep.loops:
-                    fins[:, col] = ep.loops[p].applied
+            fins = np.zeros((k, len(vehicle.actuators)))
+            for p in ep.loops:
+                fins[:, list(vehicle.fins(p))] = ep.loops[p].applied[:, None]
             rpm = None
-        if drawable and same_as is None:
-            log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
         if same_as is None:
+            log_vehicle(rec, f"{root}/scene", geo, t, steps, pose, fins, rpm)
             log_paths(rec, f"{root}/scene", ep, t, steps, pose, color, covered)
 
         for p, lp in ep.loops.items():
@@ -243,7 +242,7 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
                     name=label, color=color,
                     width=1.5)
         if acts is not None:
-            for j, a in enumerate(ACTUATOR_NAMES):
+            for j, a in enumerate(vehicle.kind.input_columns):
                 values = acts[:, j] if a == "n_rpm" else np.degrees(acts[:, j])
                 _series(rec, f"{root}/actuators/{a}", t, steps, values,
                         name=label if a == "n_rpm" else f"{label} {a}",
@@ -274,12 +273,6 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
         levels.append("WARN")
         ev_t.append(0.0)
         ev_k.append(0)
-    if not drawable:
-        texts.append(f"{name}: no 3-D vehicle model for this vehicle's actuators (the recording "
-                     "draws the NPS AUV II only); paths, loops and metrics are recorded")
-        levels.append("WARN")
-        ev_t.append(0.0)
-        ev_k.append(0)
     end_t = float(t[-1]) if k else 0.0
     if ep.diverged:
         at = ep.diverged_at if ep.diverged_at is not None else end_t
@@ -298,7 +291,7 @@ def log_episode(rec: rr.RecordingStream, ep: EpisodeResult, name: str, *, index:
     start = (0.0, 0.0, 0.0)
     if k and np.all(np.isfinite(pose[0, :3])):
         start = tuple(float(v) for v in pose[0, :3])
-    return EpisodeLayout(name, root, tuple(ep.loops), ep.actuators is not None and drawable,
+    return EpisodeLayout(name, root, tuple(ep.loops), ep.actuators is not None,
                          reconstructed,
                          bool(ep.diverged), color, start,  # type: ignore[arg-type]
                          scenario=ep.scenario,
@@ -320,7 +313,6 @@ def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
     else:
         scs = _per_episode(scenarios, len(episodes), "scenarios")
     rec.log(ROOT, rr.ViewCoordinates.FRD, static=True)  # NED: x north, y east, z down
-    geo = vehicle_geometry()
     same = identical_episodes(dict(zip(labels, episodes)))
     drawn: list[np.ndarray] = []  # the poses whose paths are drawn so far
     layouts = []
@@ -331,7 +323,7 @@ def log_episodes(rec: rr.RecordingStream, episodes: Sequence[EpisodeResult], *,
             covered = coincident(pose, drawn)
             drawn.append(pose)
         layouts.append(log_episode(rec, ep, n, index=i, speed=speeds[i], scenario=scs[i],
-                                   geometry=geo, same_as=same.get(n), covered=covered))
+                                   same_as=same.get(n), covered=covered))
     return layouts
 
 
