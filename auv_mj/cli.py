@@ -438,19 +438,16 @@ def _run_findings(args: argparse.Namespace) -> int:
 
 
 def _add_view(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", help="a .rrd recording")
+    p.add_argument("paths", nargs="+", metavar="PATH",
+                   help="a .rrd recording, or a results folder whose .rrd files are opened "
+                        "together (e.g. DIR/VARIANT: recording.rrd and convergence.rrd)")
 
 
 def _run_view(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from auv_mj.record import view
 
-    path = Path(args.file)
-    if not path.is_file():
-        raise InputError(f"{path}: no such recording")
     try:
-        view(path)
+        view(args.paths)
     except RuntimeError as exc:
         raise InputError(str(exc)) from None
     return 0
@@ -523,7 +520,7 @@ COMMANDS: list[Command] = [
     ("report: rebuild tables, figures and claims of a results folder", _add_report, _run_report),
     ("findings: cross-study findings of results folders, each number traced to its file",
      _add_findings, _run_findings),
-    ("view: open a .rrd recording in the Rerun viewer", _add_view, _run_view),
+    ("view: open .rrd recordings (files or a results folder) in the Rerun viewer", _add_view, _run_view),
     ("robustness: controllers tuned on one plant, tested on perturbed MuJoCo plants",
      _add_robustness, _run_robustness),
     ("bench: cost of closed-loop episodes, MPC solves and populations, against the bare physics",

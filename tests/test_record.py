@@ -555,6 +555,38 @@ def test_view_reports_a_viewer_that_fails_to_start(tmp_path, monkeypatch):
         view(path, startup_timeout=5.0)
 
 
+def test_view_opens_every_recording_of_a_folder_in_one_viewer(tmp_path, monkeypatch, capsys):
+    """A results folder opens its episodes and convergence files together (each keeps its
+    blueprint); the fake viewer writes the arguments it was started with."""
+    from auv_mj import record
+
+    folder = tmp_path / "variant"
+    folder.mkdir()
+    conv = record_convergence(folder / "convergence.rrd", RUNS[:1])
+    other = record_convergence(folder / "recording.rrd", RUNS[:1])
+    (folder / "notes.txt").write_text("not a recording")
+    args_file = tmp_path / "args.txt"
+    fake = tmp_path / "fake_viewer.sh"
+    fake.write_text(f'#!/bin/sh\necho "$@" > {args_file}\n')
+    fake.chmod(0o755)
+    monkeypatch.setenv("DISPLAY", ":0")
+    monkeypatch.setattr(record, "_viewer_command", lambda: [str(fake)])
+    assert view(folder, wait=True) == 0
+    assert args_file.read_text().split() == [str(conv), str(other)]
+    assert record.recordings_in([conv, folder]) == [conv, conv, other]
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(InputError, match="without a .rrd"):
+        view(tmp_path / "empty")
+    monkeypatch.delenv("DISPLAY")
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
+    from auv_mj.cli import main
+
+    assert main(["view", str(tmp_path / "nope.rrd")]) == 2
+    err = capsys.readouterr().err
+    assert "nope.rrd: no such recording" in err and len(err.strip().splitlines()) == 1
+
+
 def test_trails_leave_out_where_an_earlier_episode_is(tmp_path):
     """Two controllers start on the same path: the second's trail and path ahead begin only where
     it has moved 1 cm (COINCIDENT_DISTANCE) away from the first (coincident strips z-fight)."""

@@ -45,7 +45,7 @@ __all__ = [
     "CONVERGENCE_APPLICATION_ID", "ConvergenceLayout", "EpisodeLayout", "RecordingData", "VehicleGeometry", "ViewerUnavailable",
     "build_blueprint", "display_pose", "episode_names", "log_convergence", "log_episode",
     "log_episodes", "read_recording", "record", "record_convergence", "record_episodes",
-    "vehicle_geometry", "view",
+    "recordings_in", "vehicle_geometry", "view",
 ]
 
 APPLICATION_ID = "auv_mj"
@@ -265,22 +265,43 @@ def _failure_detail(stderr: str) -> str:
     return " | ".join(dict.fromkeys(errors or lines[-1:]))
 
 
-def view(path: str | os.PathLike, *, wait: bool = False, startup_timeout: float = 3.0):
-    """Open the recording at ``path`` in the Rerun viewer shipped with rerun-sdk.
+def recordings_in(paths: Sequence[str | os.PathLike]) -> list[Path]:
+    """The ``.rrd`` files named by ``paths``: a file as it is, a folder as the recordings in it
+    (an experiment variant's ``recording.rrd`` and ``convergence.rrd``, a robustness study's
+    ``recording.rrd``), sorted. Raises :class:`InputError` naming a path that is neither."""
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            found = sorted(p.glob("*.rrd"))
+            if not found:
+                raise InputError(f"{p}: a folder without a .rrd recording (an experiment's "
+                                 "variant folder holds recording.rrd and convergence.rrd)")
+            out.extend(found)
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise InputError(f"{p}: no such recording")
+    return out
+
+
+def view(path: str | os.PathLike | Sequence[str | os.PathLike], *, wait: bool = False,
+         startup_timeout: float = 3.0):
+    """Open the recording(s) at ``path`` (a ``.rrd`` file, a folder of them, or a list of
+    either: :func:`recordings_in`) in one Rerun viewer shipped with rerun-sdk; each recording
+    keeps its own blueprint (episodes open on ``t``, convergence on ``iteration``).
 
     Returns the viewer process (detached), or its exit code with ``wait=True``. Raises
     :class:`ViewerUnavailable` (an :class:`InputError`, so the CLI prints one line) when there is
     no display or the viewer exits within ``startup_timeout`` s with an error.
     """
-    file = Path(path)
-    if not file.is_file():
-        raise InputError(f"{file}: no such recording")
+    files = recordings_in([path] if isinstance(path, (str, os.PathLike)) else list(path))
+    file = files[0] if len(files) == 1 else ", ".join(str(f) for f in files)
     if not _has_display():
         raise ViewerUnavailable(
             f"cannot open the Rerun viewer: no display (neither DISPLAY nor WAYLAND_DISPLAY is set). "
-            f"Open {file} on a machine with a display (`rerun {file.name}`), or serve it to a "
-            f"browser with `rerun --web-viewer {file}`")
-    cmd = [*_viewer_command(), str(file)]
+            f"Open {file} on a machine with a display (`rerun FILE.rrd`), or serve it to a "
+            f"browser with `rerun --web-viewer FILE.rrd`")
+    cmd = [*_viewer_command(), *map(str, files)]
     # the viewer keeps its own handle on the log file; ours is only read during startup
     with tempfile.TemporaryFile() as log:
         try:
