@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # docs/findings/: the findings of the protocol's result folders, with copies of each study's text
-# reports and the key figures (< 100 KB each), in three parts whose statements count over their own
+# reports and the key figures (< 100 KB each), in parts whose statements count over their own
 # studies: protocol/ (heading_w1, heading_w2, depth_six: the paper's protocol), equal_evaluations/
 # (depth_six_equal_evals), robustness/ (robust_tuning, robustness_robust_tuning and the robustness
-# study). Run after
+# study), and tuners/ (the tuners study's report, copied). Run after
 #   bash experiments/full_protocol.sh            # heading_w1, heading_w2, depth_six, depth_six_equal_evals
 #   auv-mj run experiments/robust_tuning.yaml
 #   auv-mj robustness experiments/robustness_robust_tuning.yaml
 #   auv-mj robustness experiments/robustness.yaml
+#   auv-mj run experiments/tuners.yaml --out results/tuners   # (and auv-mj report results/tuners)
 # A missing folder is left out (each findings.md says which studies it read).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -45,6 +46,19 @@ part robustness "robust_tuning robustness_robust_tuning robustness" \
   "robustness_robust_tuning/figures/heading_boxes.png robustness/figures/heading_boxes.png
    robustness/figures/depth_design_boxes.png"
 
+# tuners/: the tuners study's own report (`auv-mj report results/tuners` writes results/tuners/tuners/),
+# copied unedited beside its hand-written README.md header (what ran, when, where, the commands)
+if [ -f "$R/tuners/tuners/findings.md" ]; then
+  mkdir -p "$OUT/tuners"
+  cp "$R/tuners/tuners/findings.md" "$R"/tuners/tuners/tables/*.md "$R"/tuners/tuners/tables/*.csv "$OUT/tuners/"
+  for b in 300 640; do
+    f="$R/tuners/tuners/figures/anytime_$b.png"
+    if [ -f "$f" ]; then cp "$f" "$OUT/tuners/"; fi
+  done
+else
+  echo "skipped: $R/tuners (no tuners report)" >&2
+fi
+
 # The header: what made the snapshot, where and when (RUNS_COMMIT: the commit the result folders
 # were run with, if not this one; RUN_COMMANDS: a file listing the commands that ran them).
 cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
@@ -59,6 +73,7 @@ cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
   [ -f "$OUT/protocol/findings.md" ] && echo "- [protocol/findings.md](protocol/findings.md): the paper's protocol (heading_w1, heading_w2, depth_six)"
   [ -f "$OUT/equal_evaluations/findings.md" ] && echo "- [equal_evaluations/findings.md](equal_evaluations/findings.md): depth_six_equal_evals"
   [ -f "$OUT/robustness/findings.md" ] && echo "- [robustness/findings.md](robustness/findings.md): robust_tuning, robustness_robust_tuning, robustness"
+  [ -f "$OUT/tuners/findings.md" ] && echo "- [tuners/findings.md](tuners/findings.md): the tuners study (its own README.md says what ran)"
   echo "- \`*/sources/\`: each study's claims.md and tables as its report wrote them; \`*/figures/\`: key figures"
   echo
   echo "Commands that made the result folders:"
