@@ -19,10 +19,10 @@
 #   640, against 3-6 s for a whole IBKA, BKA or PSO run). They run to 300 evaluations, the budget
 #   Bayesian optimisation is meant for, are read at 100 from there, and have no number at 640.
 # - Runs: 20 on the linear plant, 10 on the MuJoCo plant (the design). The snapshot in
-#   docs/findings/tuners/ ran a smaller subset with --runs (its README says which): the machine
-#   was far busier than the design assumes. `--resume` with more --runs completes it.
+#   docs/findings/tuners/ ran all of it (its README gives the commands and wall times: about two
+#   hours on 2 cores; GP's own time there, median per run at 300, 10-71 s).
 # `auv-mj report` adds the evaluations-to-target analysis (tuners/) because the variants of one
-# study differ only in the budget. Commands: README, "Choosing a tuner".
+# study differ only in the budget. Commands: docs/findings/tuners/README.md.
 name: tuners
 description: >
   Evaluations to a good controller: 8 tuners x 3 studies x 2 plants x 3 budgets (100, 300, 640 evaluations); 20 seeded runs on the linear plant, 10 on MuJoCo.
