@@ -140,22 +140,25 @@ def _add_linearize(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plane", required=True, choices=["steering", "diving"])
     p.add_argument("--u0", type=_finite, required=True, help="surge speed, m/s")
     p.add_argument("--ts", type=_finite, default=None, help="sample time for the ZOH Ad, Bd, s")
-    p.add_argument("--method", choices=["analytic", "numeric"], default="analytic")
+    p.add_argument("--method", choices=["analytic", "numeric"], default=None,
+                   help="closed form or finite differences of the MuJoCo plant (default: analytic "
+                   "where the vehicle's model kind has a closed form, else numeric)")
     _add_vehicle(p)
     p.add_argument("--json", action="store_true", help="print JSON (the only output format)")
 
 
 def _run_linearize(args: argparse.Namespace) -> int:
     from auv_mj.limits import check_speed
-    from auv_mj.linear import linear_model
+    from auv_mj.linear import default_method, linear_model
 
     if not args.u0 > 0.0:
         raise InputError(f"--u0 must be positive, got {args.u0}")
     check_speed(args.u0, "--u0")
     if args.ts is not None and not args.ts > 0.0:
         raise InputError(f"--ts must be positive, got {args.ts}")
-    model = linear_model(args.plane, args.u0, method=args.method, ts=args.ts,
-                         vehicle=_vehicle(args))
+    vehicle = _vehicle(args)
+    model = linear_model(args.plane, args.u0, method=args.method or default_method(vehicle),
+                         ts=args.ts, vehicle=vehicle)
     print(json_text(model.to_dict(), indent=None if args.json else 2))
     return 0
 

@@ -184,6 +184,12 @@ PLANES = tuple(_STATES)
 METHODS = tuple(_METHODS)
 
 
+def default_method(vehicle: Vehicle | None = None) -> str:
+    """``"analytic"`` where the vehicle's model kind has a closed form (default vehicle: the NPS
+    AUV II, which has), ``"numeric"`` otherwise."""
+    return "analytic" if vehicle is None or vehicle.kind.analytic_linear else "numeric"
+
+
 def linear_model(plane: str, speed: float, *, params: VehicleParams | None = None,
                  method: str = "analytic", ts: float | None = None,
                  vehicle: Vehicle | None = None) -> LinearModel:
@@ -191,7 +197,8 @@ def linear_model(plane: str, speed: float, *, params: VehicleParams | None = Non
 
     ``method`` is ``"analytic"`` or ``"numeric"``; with ``ts`` (s) the ZOH discretisation is included.
     ``vehicle`` (default: the NPS AUV II) with ``params`` (default: its own). The analytic closed
-    form is the ``healey_lienard`` model's; other model kinds take the numeric linearisation.
+    form is the ``healey_lienard`` model's (``vehicle.kind.analytic_linear``); other model kinds
+    take the numeric linearisation (:func:`default_method`).
     """
     if plane not in _STATES:
         raise ValueError(f"unknown plane {plane!r}; expected one of {list(PLANES)}")
@@ -201,9 +208,9 @@ def linear_model(plane: str, speed: float, *, params: VehicleParams | None = Non
         raise ValueError(f"surge speed must be positive, got {speed}")
     if params is None:
         params = load().params if vehicle is None else vehicle.params
-    if method == "analytic" and vehicle is not None and vehicle.model != "healey_lienard":
-        raise InputError(f"vehicle {vehicle.name}: the analytic linear model is the healey_lienard "
-                         f"model's; use the numeric method for the {vehicle.model} model")
+    if method == "analytic" and vehicle is not None and not vehicle.kind.analytic_linear:
+        raise InputError(f"vehicle {vehicle.name}: the {vehicle.model} model has no closed-form "
+                         f"linear model; use the numeric method")
     a, b = _METHODS[method](plane, params, float(speed), vehicle)
     model = LinearModel(plane=plane, states=_STATES[plane], input=_INPUTS[plane],
                         speed=float(speed), method=method, A=a, B=b)

@@ -66,6 +66,23 @@ def test_linearize_takes_the_vehicle(cli, my_vehicle):
     assert numeric[1][1] < numeric_nominal[1][1] < 0.0  # the numeric path runs the vehicle too
 
 
+def test_linearize_picks_the_method_the_model_kind_has(cli):
+    """Without --method: analytic for the NPS AUV II (closed form), numeric for the REMUS 100
+    (none); asking the REMUS for the analytic model is one clear error."""
+    def model(*extra):
+        res = cli("linearize", "--plane", "diving", "--u0", "1.5", "--json", *extra)
+        return res, (json.loads(res.stdout) if res.returncode == 0 else None)
+
+    _, nps = model()
+    assert nps["method"] == "analytic"
+    _, remus = model("--vehicle", "remus100")
+    _, remus_numeric = model("--vehicle", "remus100", "--method", "numeric")
+    assert remus["method"] == "numeric" and remus == remus_numeric
+    res, _ = model("--vehicle", "remus100", "--method", "analytic")
+    assert res.returncode == 2
+    assert "no closed-form linear model" in res.stderr and "Traceback" not in res.stderr
+
+
 def test_evaluate_takes_the_vehicle(cli, my_vehicle):
     def summary(*extra):
         res = cli("evaluate", "--scenario", "heading_design", "--plant", "mujoco", "--duration",
