@@ -264,7 +264,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     rpm_limit = args.rpm_limit
     if rpm_limit is None and args.plant == "mujoco":
         params = vehicle.params
-        raised = params.raised_rpm_limit(scenario.speed)  # the one rpm-limit policy
+        raised = vehicle.rpm_limit_for(scenario.speed)  # the file's, else the rpm-limit policy
         if raised != params.rpm_limit:
             rpm_limit = raised
             print(f"auv-mj: note: {scenario.speed} m/s needs "

@@ -40,7 +40,7 @@ def test_evaluate_paper_speed_raises_the_propeller_limit_with_a_notice(cli):
     res = cli("evaluate", "--scenario", "heading", "--plant", "mujoco", "--duration", "3", "--json")
     assert res.returncode == 0, res.stderr
     assert "propeller limit raised" in res.stderr
-    assert json.loads(res.stdout)["rpm_limit"] > 3979
+    assert json.loads(res.stdout)["rpm_limit"] == 4500  # the vehicle file's limit at 5 m/s (its rpm_limits)
 
 
 def test_evaluate_combined_and_u0(cli):

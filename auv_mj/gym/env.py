@@ -41,8 +41,9 @@ def make_setup(scenario: str | Scenario = "heading", *, plant: str = "linear",
     ``scenario``: a preset name or a :class:`Scenario`; ``plant``: ``linear`` or ``mujoco``;
     ``speed`` (m/s) replaces the scenario's; ``current`` (VN, VE, VD m/s, MuJoCo only);
     ``noise``: per plane the standard deviations of the feedback noise (SI); ``vehicle``: a vehicle
-    name or folder (:func:`auv_mj.vehicle.load`); ``rpm_limit``: the propeller limit (default the
-    vehicle's, raised by its one policy when the speed needs more); ``input_delay`` (samples).
+    name or folder (:func:`auv_mj.vehicle.load`); ``rpm_limit``: the propeller limit (default
+    :meth:`~auv_mj.vehicle.loader.Vehicle.rpm_limit_for`: the vehicle file's for the speed, else
+    the vehicle's own, raised by its one policy when the speed needs more); ``input_delay`` (samples).
     ``plant_options`` replaces all the plant keywords.
     """
     sc = preset(scenario) if isinstance(scenario, str) else scenario
@@ -52,11 +53,9 @@ def make_setup(scenario: str | Scenario = "heading", *, plant: str = "linear",
         sc = dataclasses.replace(sc, speed=float(speed))
     if plant_options is not None:
         return sc, plant_options
-    asset = None
-    if vehicle is not None:
-        from auv_mj.vehicle import load
+    from auv_mj.vehicle import load
 
-        asset = load(vehicle)
+    asset = None if vehicle is None else load(vehicle)
     cur = (0.0, 0.0, 0.0) if current is None else tuple(float(v) for v in current)
     if len(cur) != 3:
         raise InputError(f"current: give 3 values VN, VE, VD (m/s), got {len(cur)}")
@@ -65,7 +64,8 @@ def make_setup(scenario: str | Scenario = "heading", *, plant: str = "linear",
     base = PlantOptions(kind=plant, asset=asset, current_ned=cur,  # type: ignore[arg-type]
                         feedback_noise=None if noise is None else dict(noise),
                         input_delay_steps=int(input_delay))
-    limit = base.params.raised_rpm_limit(sc.speed) if rpm_limit is None else float(rpm_limit)
+    own = load() if asset is None else asset
+    limit = own.rpm_limit_for(sc.speed) if rpm_limit is None else float(rpm_limit)
     return sc, dataclasses.replace(base, rpm_limit=limit)
 
 

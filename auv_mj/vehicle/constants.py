@@ -185,7 +185,9 @@ class VehicleParams:
     def raised_rpm_limit(self, speed: float) -> float:
         """The propeller limit (rpm) for a run at ``speed`` (m/s): the vehicle's own when it
         suffices, else the steady rpm times :data:`RPM_HEADROOM`, rounded up to 100 rpm. The one
-        rpm-limit policy (``evaluate``, the speed perturbations, the numeric linearisation)."""
+        rpm-limit policy (through :meth:`Vehicle.rpm_limit_for` where the vehicle file has no entry
+        for the speed: ``evaluate``, the Gym environments; the speed perturbations; the numeric
+        linearisation)."""
         needed = self.rpm_for_speed(speed)
         if needed <= self.rpm_limit:
             return self.rpm_limit
