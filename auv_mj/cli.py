@@ -179,8 +179,9 @@ def _add_evaluate(p: argparse.ArgumentParser) -> None:
     p.add_argument("--u0", type=_finite, default=None, help="surge speed, m/s (scenario's default)")
     p.add_argument("--duration", type=_finite, default=None, help="episode length, s")
     p.add_argument("--rpm-limit", type=_finite, default=None,
-                   help="propeller limit, rpm (default: the vehicle's 1500, raised with a notice "
-                        "when the speed needs more)")
+                   help="propeller limit, rpm (default: the vehicle's for the speed, from its "
+                        "file's rpm_limits or its own limit raised where the speed needs more; "
+                        "a raised limit is noted)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--out", default=None, help="trajectory CSV, one row per control step")
     p.add_argument("--rrd", default=None, help="Rerun recording of the run")
