@@ -410,6 +410,22 @@ def _add_findings(p: argparse.ArgumentParser) -> None:
                         "shrunk below 100 KB; repeatable")
 
 
+def _add_controllers(p: argparse.ArgumentParser) -> None:
+    p.add_argument("tuning", help="results folder of experiments/controllers.yaml (`auv-mj run`)")
+    p.add_argument("robustness",
+                   help="results folder of experiments/controllers_robustness.yaml")
+    p.add_argument("--out", default=None, help="output folder (default: the robustness folder)")
+
+
+def _run_controllers(args: argparse.Namespace) -> int:
+    from auv_mj.robustness.controllers import write_controllers_findings
+
+    write_controllers_findings(args.tuning, args.robustness, args.out)
+    out = args.out or args.robustness
+    print(f"auv-mj: controllers findings -> {out}/controllers_findings.md", file=sys.stderr)
+    return 0
+
+
 def _run_findings(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -524,6 +540,8 @@ COMMANDS: list[Command] = [
     ("report: rebuild tables, figures and claims of a results folder", _add_report, _run_report),
     ("findings: cross-study findings of results folders, each number traced to its file",
      _add_findings, _run_findings),
+    ("controllers: findings of the tuned controllers study (best family, survival, current)",
+     _add_controllers, _run_controllers),
     ("view: open .rrd recordings (files or a results folder) in the Rerun viewer", _add_view, _run_view),
     ("robustness: controllers tuned on one plant, tested on perturbed MuJoCo plants",
      _add_robustness, _run_robustness),

@@ -139,3 +139,17 @@ def test_families_ranked_by_median_over_runs_with_paired_tests(tmp_path: Path) -
     text = (tmp_path / "out" / "controllers_findings.md").read_text()
     assert "Holm-adjusted p < 0.05: 0 of 2" in text
     assert (tmp_path / "out" / "tables" / "controllers_family_tests.csv").exists()
+
+
+def test_cli_subcommand_writes_the_findings(folders: tuple[Path, Path], tmp_path: Path, cli) -> None:
+    """``auv-mj controllers TUNING ROBUSTNESS --out OUT`` = the module's own entry point."""
+    tuning, rob = folders
+    res = cli("controllers", str(tuning), str(rob), "--out", str(tmp_path / "via_cli"))
+    assert res.returncode == 0, res.stderr
+    assert main([str(tuning), str(rob), "--out", str(tmp_path / "via_main")]) == 0
+    for name in ("controllers_findings.md", "findings.json"):
+        assert ((tmp_path / "via_cli" / name).read_text()
+                == (tmp_path / "via_main" / name).read_text())
+    bad = cli("controllers", str(tuning), str(tmp_path / "nowhere"))
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1

@@ -26,8 +26,8 @@ fitness; the first-ranked family of a (scenario, speed, plant, tuner) cell is co
 other family of the cell by a two-sided Wilcoxon signed-rank test on the runs paired by seed (the
 runner gives run ``i`` of every variant the same seed), Holm-adjusted over the cell's comparisons.
 
-``python -m auv_mj.robustness.controllers TUNING ROBUSTNESS [--out OUT]`` (``OUT`` defaults to
-``ROBUSTNESS``).
+``auv-mj controllers TUNING ROBUSTNESS [--out OUT]`` (``OUT`` defaults to ``ROBUSTNESS``; the
+same as ``python -m auv_mj.robustness.controllers``).
 """
 
 from __future__ import annotations
