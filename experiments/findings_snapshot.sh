@@ -51,9 +51,12 @@ part robustness "robust_tuning robustness_robust_tuning robustness" \
 if [ -f "$R/tuners/tuners/findings.md" ]; then
   mkdir -p "$OUT/tuners"
   cp "$R/tuners/tuners/findings.md" "$R"/tuners/tuners/tables/*.md "$R"/tuners/tuners/tables/*.csv "$OUT/tuners/"
-  for b in 300 640; do
+  for b in 300 640; do  # shrunk below 100 KB like the findings command's own figures
     f="$R/tuners/tuners/figures/anytime_$b.png"
-    if [ -f "$f" ]; then cp "$f" "$OUT/tuners/"; fi
+    if [ -f "$f" ]; then
+      python -c "import sys; from auv_mj.report.figures import shrink_png; shrink_png(*sys.argv[1:])" \
+        "$f" "$OUT/tuners/anytime_$b.png"
+    fi
   done
 else
   echo "skipped: $R/tuners (no tuners report)" >&2
