@@ -71,10 +71,14 @@ def group_rows(name: str, study: Mapping[str, Any], source: str) -> list[dict[st
 
 def robustness_findings(path: Path, summary: Mapping[str, Any]
                         ) -> tuple[list[dict], list[dict], list[dict]]:
-    """(statements, per-controller rows, group rows) of one robustness ``summary.json``."""
+    """(statements, per-controller rows, group rows) of one robustness ``summary.json``. A study
+    is named ``<robustness study>/<study>`` (e.g. ``robustness/heading``), so two robustness
+    folders with a study of the same name stay apart."""
     src = str(path)
+    label = summary.get("name") or path.parent.name
     statements, rows, grows = [], [], []
-    for name, s in (summary.get("studies") or {}).items():
+    for short, s in (summary.get("studies") or {}).items():
+        name = f"{label}/{short}"
         stats, rank = s["stats"], s.get("ranking") or {}
         controllers = list(stats)
         conds = list(next(iter(stats.values()))) if stats else []

@@ -82,9 +82,9 @@ def test_findings_bad_folder_is_one_line_exit_2(tmp_path: Path,
     assert "no summary.json" in capsys.readouterr().err
 
 
-def _robustness_folder(root: Path) -> Path:
+def _robustness_folder(root: Path, name: str = "robustness") -> Path:
     """A robustness folder whose summary.json has two groups of 3 runs with known medians."""
-    d = root / "robustness"
+    d = root / name
     d.mkdir(parents=True)
     (d / "study.json").write_text(json.dumps({"kind": "robustness"}))
     (d / "findings.md").write_text("# Findings: synthetic\n")
@@ -120,13 +120,13 @@ def test_findings_read_robustness_tuners_and_other_studies(studies: Path, tmp_pa
     res = json.loads((out / "findings.json").read_text())
     st = {s["id"]: s for s in res["statements"]}
     assert res["studies"] == 3  # the three experiments, as before
-    vs = st["robustness.heading.nom_vs_rob"]
+    vs = st["robustness.robustness/heading.nom_vs_rob"]
     assert vs["numbers"]["lower_in"] == 2 and vs["numbers"]["lower_conditions"] == ["linear",
                                                                                     "nominal"]
     assert vs["numbers"]["nom"]["noise"] == {**vs["numbers"]["nom"]["noise"], "median": 30.0,
                                             "min": 20.0, "max": 40.0, "runs": 3}
-    assert st["robustness.heading.families_first"]["numbers"]["counts"] == {"rob_run000": 2}
-    assert st["robustness.heading.linear_first"]["numbers"]["controller"] == "nom_run000"
+    assert st["robustness.robustness/heading.families_first"]["numbers"]["counts"] == {"rob_run000": 2}
+    assert st["robustness.robustness/heading.linear_first"]["numbers"]["controller"] == "nom_run000"
     assert st["tuners.heading/linear.100"]["numbers"] == {"lowest_median": "pso",
                                                           "median_best": 2.0, "differs": ["pso"]}
     assert st["controllers.pid_vs_mpc"]["text"] == "PID loses by 12 %."
@@ -143,6 +143,31 @@ def test_findings_read_robustness_tuners_and_other_studies(studies: Path, tmp_pa
     assert main(["findings", str(studies), str(out), "--out", str(out)]) == 0
     again = json.loads((out / "findings.json").read_text())
     assert len(again["statements"]) == len(res["statements"])
+
+
+def test_two_robustness_folders_with_the_same_study_name_stay_apart(tmp_path: Path) -> None:
+    """Both folders have a study "heading": statements, per-controller tables and groups are
+    named by folder/study, so neither study's numbers are filed under the other."""
+    first = _robustness_folder(tmp_path / "in", "robustness")
+    second = _robustness_folder(tmp_path / "in", "robustness_other")
+    summary = json.loads((second / "summary.json").read_text())
+    stats = summary["studies"]["heading"]["stats"]
+    stats["base"]["linear"]["fitness"]["median"] = 99.0
+    (second / "summary.json").write_text(json.dumps(summary))
+    out = tmp_path / "out"
+    assert main(["findings", str(first), str(second), "--out", str(out)]) == 0
+    res = json.loads((out / "findings.json").read_text())
+    ids = [s["id"] for s in res["statements"]]
+    assert len(ids) == len(set(ids))
+    assert {"robustness.robustness/heading.nom_vs_rob",
+            "robustness.robustness_other/heading.nom_vs_rob"} <= set(ids)
+    base = {r["study"]: r["linear"] for r in res["robustness_rows"] if r["controller"] == "base"}
+    assert base == {"robustness/heading": 4.0, "robustness_other/heading": 99.0}
+    text = (out / "findings.md").read_text()
+    assert "## Robustness, robustness/heading: median fitness per condition" in text
+    assert "## Robustness, robustness_other/heading: median fitness per condition" in text
+    assert {r["study"] for r in res["robustness_groups"]} == {"robustness/heading",
+                                                              "robustness_other/heading"}
 
 
 def test_findings_figures_are_shrunk_below_100_kb(studies: Path, tmp_path: Path) -> None:
