@@ -208,7 +208,7 @@ def linear_model(plane: str, speed: float, *, params: VehicleParams | None = Non
         raise ValueError(f"surge speed must be positive, got {speed}")
     if params is None:
         params = load().params if vehicle is None else vehicle.params
-    if method == "analytic" and vehicle is not None and not vehicle.kind.analytic_linear:
+    if method == "analytic" and default_method(vehicle) == "numeric":
         raise InputError(f"vehicle {vehicle.name}: the {vehicle.model} model has no closed-form "
                          f"linear model; use the numeric method")
     a, b = _METHODS[method](plane, params, float(speed), vehicle)

@@ -33,7 +33,7 @@ from auv_mj.closedloop.options import (
 from auv_mj.control.batch import MPCBatch
 from auv_mj.control.mpc import MPC
 from auv_mj.errors import InputError
-from auv_mj.linear import LinearModel, linear_model
+from auv_mj.linear import LinearModel, default_method, linear_model
 from auv_mj.metrics import Metrics, Weights, compute_metrics, fitness
 from auv_mj.scenarios import PLANES, Scenario
 from auv_mj.vehicle.constants import VehicleParams
@@ -98,7 +98,7 @@ def mpc_model(plane: str, speed: float, method: str, ts: float,
     """The nominal discrete linear model of ``vehicle`` (default: the NPS AUV II; cached): the
     MPC's prediction model and the linear plant. ``analytic`` is the closed form where the model
     kind has one, the numeric linearisation otherwise (the REMUS 100's)."""
-    if vehicle is not None and not vehicle.kind.analytic_linear:
+    if default_method(vehicle) == "numeric":
         method = "numeric"
     return linear_model(plane, speed, method=method, ts=ts, vehicle=vehicle)
 
