@@ -64,17 +64,37 @@ else
   echo "skipped: $R/tuners (no tuners report)" >&2
 fi
 
-# The header: what made the snapshot, where and when (RUNS_COMMIT: the commit the result folders
-# were run with, if not this one; RUN_COMMANDS: a file listing the commands that ran them).
+# The header: what made the snapshot, where and when, the code versions that wrote each part's
+# records (read from its findings.json) and the commands (RUN_COMMANDS: a file listing the
+# commands that ran the result folders).
 cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
 {
   echo "# Findings snapshot"
   echo
   echo "Generated $(date -u +%Y-%m-%d) by \`bash experiments/findings_snapshot.sh\` at commit"
   echo "$(git rev-parse --short HEAD) on $(nproc) cores ($cpu), from the result folders under \`$R/\`"
-  echo "(run at commit ${RUNS_COMMIT:-$(git rev-parse --short HEAD)}; each part's findings.md ends with the code version of every"
-  echo "folder it read). The findings blocks of the pages under \`docs/results/\` are generated from the files"
+  echo "(the code versions that ran them: the list below; each part's findings.md ends with the code version of"
+  echo "every folder it read). The findings blocks of the pages under \`docs/results/\` are generated from the files"
   echo "below by \`auv-mj findings pages\` (\`tests/test_findings_render.py\` checks that they match a fresh render)."
+  echo
+  echo "Code versions that wrote each part's records (from its findings.json; tests/report/test_snapshot_header.py checks this list):"
+  echo
+  python - "$OUT" <<'PY'
+import sys
+from auv_mj.report.pages.snapshot import Snapshot
+snap = Snapshot(sys.argv[1])
+for name, folder in (("protocol", "protocol"), ("equal_evaluations", "equal_evaluations"),
+                     ("robustness", "robustness"), ("tuners", "tuners/tests")):
+    part = snap.part(folder)
+    if not snap.part(name).exists():
+        continue
+    versions = part.code_versions
+    text = (", ".join(f"`{v}` ({n} records)" for v, n in versions.items()) if versions
+            else "not recorded (its findings.json has no provenance; the commands below name the commit)")
+    print(f"- {name}: {text}")
+PY
+  echo
+  echo "The parts:"
   echo
   [ -f "$OUT/protocol/findings.md" ] && echo "- [protocol/findings.md](protocol/findings.md): the paper's protocol (heading_w1, heading_w2, depth_six)"
   [ -f "$OUT/equal_evaluations/findings.md" ] && echo "- [equal_evaluations/findings.md](equal_evaluations/findings.md): depth_six_equal_evals"

@@ -5,6 +5,7 @@ markers), the templates state no number of their own, the phrase helpers say wha
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 from pathlib import Path
@@ -199,11 +200,14 @@ def test_changing_one_table_number_changes_the_page(snapshot_copy: Path) -> None
 def test_a_changed_order_changes_the_rank(snapshot_copy: Path) -> None:
     csv_path = snapshot_copy / "protocol" / "findings.csv"
     text = csv_path.read_text()
-    old = "woa_dim < gwo < ibka = bka < woa < ga < pso"
+    old = "bka_paper = ibka_paper < woa_dim < gwo < ibka = bka < woa < ga < pso"
     assert text.count(old) == 1
-    csv_path.write_text(text.replace(old, "ibka = bka < woa_dim < gwo < woa < ga < pso"))
+    before = render_block(PAGES["protocol"], snapshot_copy)
+    assert "| 5th of 9 with BKA (bka_paper = ibka_paper < woa_dim < gwo < ibka = bka);" in before
+    csv_path.write_text(text.replace(
+        old, "ibka = bka < bka_paper = ibka_paper < woa_dim < gwo < woa < ga < pso"))
     after = render_block(PAGES["protocol"], snapshot_copy)
-    assert "| 1st of 7 with BKA (ibka = bka);" in after
+    assert "| 1st of 9 with BKA (ibka = bka);" in after
 
 
 def test_robustness_numbers_follow_robustness_csv(snapshot_copy: Path) -> None:
@@ -225,24 +229,20 @@ def test_a_missing_optional_part_is_left_out(snapshot_copy: Path) -> None:
     assert "At equal evaluations, each algorithm" not in text and "Claim 2" in text
 
 
-def test_an_extra_algorithm_label_is_rendered(snapshot_copy: Path) -> None:
-    """A regenerated snapshot may add labels (ibka_paper, bka_paper): the ranks count them."""
-    csv_path = snapshot_copy / "protocol" / "findings.csv"
-    text = csv_path.read_text()
-    old = "woa_dim < gwo < ibka = bka < woa < ga < pso"
-    text = text.replace(old, "ibka_paper < " + old).replace(
-        "bka=1 ga=0.0073 gwo=1 pso=0.033 woa=0.0073 woa_dim=0.12",
-        "bka=1 ga=0.0073 gwo=1 ibka_paper=0.001 pso=0.033 woa=0.0073 woa_dim=0.12").replace(
-        ",ga pso woa,,ibka_paper <", ",ga pso woa,ibka_paper,ibka_paper <").replace(
-        "bka ga gwo ibka pso woa woa_dim,woa_dim,2.449", "bka ga gwo ibka ibka_paper pso woa woa_dim,woa_dim,2.449")
-    csv_path.write_text(text)
+def test_the_paper_preset_bullet_needs_its_statements(snapshot_copy: Path) -> None:
+    """The preset's labels (ibka_paper, bka_paper) count in the ranks from findings.csv; the
+    preset's own bullet needs its statements (claim1_ibka_paper, ...) in findings.json: without
+    them no bullet rather than numbers from nowhere, and the ranks stay."""
+    rank = "| 5th of 9 with BKA (bka_paper = ibka_paper < woa_dim < gwo < ibka = bka);"
+    before = render_block(PAGES["protocol"], snapshot_copy)
+    assert rank in before and "The paper's equations as printed" in before
+    json_path = snapshot_copy / "protocol" / "findings.json"
+    data = json.loads(json_path.read_text())
+    kept = [st for st in data["statements"] if "ibka_paper" not in st["id"]]
+    assert len(kept) < len(data["statements"])
+    json_path.write_text(json.dumps({**data, "statements": kept}))
     after = render_block(PAGES["protocol"], snapshot_copy)
-    assert "| 4th of 8 with BKA (ibka_paper < woa_dim < gwo < ibka = bka); significantly better " \
-           "than GA (p_Holm = 0.0073), WOA (0.0073) and PSO (0.033); significantly worse than " \
-           "ibka_paper (p_Holm = 0.001) |" in after
-    # the preset's own bullet needs its statements (claim1_ibka_paper, ...), which this
-    # hand-edited findings.csv lacks: no bullet rather than numbers from nowhere
-    assert "The paper's equations as printed" not in after
+    assert rank in after and "The paper's equations as printed" not in after
 
 
 def test_fastest_agrees_with_the_tuners_report() -> None:

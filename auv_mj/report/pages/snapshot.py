@@ -88,6 +88,17 @@ class Part:
         path = self.folder / "findings.json"
         return json.loads(path.read_text()) if path.exists() else {}
 
+    @cached_property
+    def code_versions(self) -> dict[str, int]:
+        """Which code versions wrote the part's source records and how many each (summed over the
+        folders of ``findings.json``'s ``provenance``); empty if the part records none (a part
+        made before the records carried a version, or one made by its own study)."""
+        counts: dict[str, int] = {}
+        for row in self.json.get("provenance") or []:
+            for version, n in (row.get("code_versions") or {}).items():
+                counts[version] = counts.get(version, 0) + int(n)
+        return dict(sorted(counts.items()))
+
     def statement(self, sid: str) -> dict[str, Any] | None:
         """The numbers of the statement ``sid`` of ``findings.json``, or None."""
         for st in self.json.get("statements") or []:
