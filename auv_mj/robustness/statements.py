@@ -24,7 +24,8 @@ from auv_mj.robustness.summary import UNPERTURBED
 from auv_mj.study.findings import statement
 from auv_mj.study.registry import FindingsSection
 
-__all__ = ["group_rows", "robustness_findings", "robustness_section"]
+__all__ = ["best_run_ranks", "best_run_statement", "group_rows", "robustness_findings",
+           "robustness_section"]
 
 
 def _median(entry: Mapping[str, Any]) -> float:
@@ -55,6 +56,41 @@ def group_rows(name: str, study: Mapping[str, Any], source: str) -> list[dict[st
                          "median": float(np.median(meds)), "min": float(meds.min()),
                          "max": float(meds.max()), "source": source})
     return rows
+
+
+def best_run_ranks(study: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The winner's curse, per group of runs: the run with the lowest tuning fitness (its
+    source's ``best_fitness``; the run a paper reports) and its rank among the group's runs by
+    median fitness under each condition (1 = lowest; ties share the better rank:
+    1 + the number of runs strictly lower). Groups without tuning fitnesses are left out."""
+    out: dict[str, dict[str, Any]] = {}
+    stats, controllers = study["stats"], study.get("controllers") or {}
+    for group, members in _groups(study).items():
+        tuning = {c: (controllers[c].get("source") or {}).get("best_fitness") for c in members}
+        if len(members) < 2 or any(v is None for v in tuning.values()):
+            continue
+        best = min(members, key=lambda c: (float(tuning[c]), members.index(c)))
+        ranks = {}
+        for cond in stats[best]:
+            mine = _median(stats[best][cond])
+            ranks[cond] = 1 + sum(1 for c in members if _median(stats[c][cond]) < mine)
+        out[group] = {"run": best, "tuning_fitness": float(tuning[best]), "runs": len(members),
+                      "ranks": ranks}
+    return out
+
+
+def best_run_statement(name: str, group: str, r: Mapping[str, Any], src: str) -> dict[str, Any]:
+    """The statement of :func:`best_run_ranks` for one group."""
+    ranks, n = r["ranks"], r["runs"]
+    first = [c for c, k in ranks.items() if k == 1]
+    text = ", ".join(f"{c} {k}" for c, k in ranks.items())
+    return statement(
+        f"robustness.{name}.{group}.best_run_rank",
+        f"Robustness, {name}: {group}'s best tuning run ({r['run']}, tuning fitness "
+        f"{fmt(r['tuning_fitness'])}) ranks among its {n} runs by median fitness (1 = lowest): "
+        f"{text}; it is the lowest of the {n} in {len(first)} of {len(ranks)} conditions.",
+        {"run": r["run"], "tuning_fitness": r["tuning_fitness"], "runs": n, "ranks": dict(ranks),
+         "lowest_in": len(first), "conditions": len(ranks)}, [src])
 
 
 def robustness_findings(path: Path, summary: Mapping[str, Any]
@@ -98,6 +134,8 @@ def robustness_findings(path: Path, summary: Mapping[str, Any]
                 {"counts": wins, "families": len(fams)}, [src]))
         g = group_rows(name, s, src)
         grows += g
+        statements += [best_run_statement(name, group, ranks, src)
+                       for group, ranks in best_run_ranks(s).items()]
         groups = sorted({r["group"] for r in g})
         for i, a in enumerate(groups):
             for b in groups[i + 1:]:
