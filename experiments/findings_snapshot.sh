@@ -3,11 +3,13 @@
 # reports and the key figures (< 100 KB each), in parts whose statements count over their own
 # studies: protocol/ (heading_w1, heading_w2, depth_six: the paper's protocol), equal_evaluations/
 # (depth_six_equal_evals), robustness/ (robust_tuning, robustness_robust_tuning and the robustness
-# study), and tuners/ (the tuners study's report, copied). Run after
+# study), robustness_every_run/ (every run's controller of the protocol's linear-tuned
+# algorithms), and tuners/ (the tuners study's report, copied). Run after
 #   bash experiments/full_protocol.sh            # heading_w1, heading_w2, depth_six, depth_six_equal_evals
 #   auv-mj run experiments/robust_tuning.yaml
 #   auv-mj robustness experiments/robustness_robust_tuning.yaml
 #   auv-mj robustness experiments/robustness.yaml
+#   auv-mj robustness experiments/robustness_every_run.yaml
 #   auv-mj run experiments/tuners.yaml --out results/tuners   # (and auv-mj report results/tuners)
 # A missing folder is left out (each findings.md says which studies it read).
 set -euo pipefail
@@ -42,6 +44,8 @@ part equal_evaluations "depth_six_equal_evals" \
   "depth_six_equal_evals/feasible_linear/figures/convergence_evaluations.png
    depth_six_equal_evals/design_linear/figures/convergence_evaluations.png
    depth_six_equal_evals/feasible_mujoco/figures/convergence_evaluations.png"
+part robustness_every_run "robustness_every_run" \
+  "robustness_every_run/figures/heading_boxes.png robustness_every_run/figures/depth_boxes.png"
 part robustness "robust_tuning robustness_robust_tuning robustness" \
   "robustness_robust_tuning/figures/heading_boxes.png robustness/figures/heading_boxes.png
    robustness/figures/depth_design_boxes.png"
@@ -84,7 +88,8 @@ import sys
 from auv_mj.report.pages.snapshot import Snapshot
 snap = Snapshot(sys.argv[1])
 for name, folder in (("protocol", "protocol"), ("equal_evaluations", "equal_evaluations"),
-                     ("robustness", "robustness"), ("tuners", "tuners/tests")):
+                     ("robustness", "robustness"), ("robustness_every_run", "robustness_every_run"),
+                     ("tuners", "tuners/tests")):
     part = snap.part(folder)
     if not snap.part(name).exists():
         continue
@@ -99,6 +104,7 @@ PY
   [ -f "$OUT/protocol/findings.md" ] && echo "- [protocol/findings.md](protocol/findings.md): the paper's protocol (heading_w1, heading_w2, depth_six)"
   [ -f "$OUT/equal_evaluations/findings.md" ] && echo "- [equal_evaluations/findings.md](equal_evaluations/findings.md): depth_six_equal_evals"
   [ -f "$OUT/robustness/findings.md" ] && echo "- [robustness/findings.md](robustness/findings.md): robust_tuning, robustness_robust_tuning, robustness (those that were run: its first line names them)"
+  [ -f "$OUT/robustness_every_run/findings.md" ] && echo "- [robustness_every_run/findings.md](robustness_every_run/findings.md): every run's controller of each protocol algorithm tuned on the linear plant (the winner's curse)"
   [ -f "$OUT/tuners/findings.md" ] && echo "- [tuners/findings.md](tuners/findings.md): the tuners study (its own README.md says what ran)"
   echo "- parts made by their own studies' commands (each page under \`docs/results/\` and the part's"
   echo "  README or findings say which): [missions/](missions/findings.md) (the missions tuning study),"

@@ -62,7 +62,8 @@ def best_run_ranks(study: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """The winner's curse, per group of runs: the run with the lowest tuning fitness (its
     source's ``best_fitness``; the run a paper reports) and its rank among the group's runs by
     median fitness under each condition (1 = lowest; ties share the better rank:
-    1 + the number of runs strictly lower). Groups without tuning fitnesses are left out."""
+    1 + the number of runs strictly lower), and which conditions are perturbation families.
+    Groups without tuning fitnesses or of one run are left out."""
     out: dict[str, dict[str, Any]] = {}
     stats, controllers = study["stats"], study.get("controllers") or {}
     for group, members in _groups(study).items():
@@ -75,7 +76,7 @@ def best_run_ranks(study: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
             mine = _median(stats[best][cond])
             ranks[cond] = 1 + sum(1 for c in members if _median(stats[c][cond]) < mine)
         out[group] = {"run": best, "tuning_fitness": float(tuning[best]), "runs": len(members),
-                      "ranks": ranks}
+                      "ranks": ranks, "families": [c for c in ranks if c not in UNPERTURBED]}
     return out
 
 
@@ -90,7 +91,8 @@ def best_run_statement(name: str, group: str, r: Mapping[str, Any], src: str) ->
         f"{fmt(r['tuning_fitness'])}) ranks among its {n} runs by median fitness (1 = lowest): "
         f"{text}; it is the lowest of the {n} in {len(first)} of {len(ranks)} conditions.",
         {"run": r["run"], "tuning_fitness": r["tuning_fitness"], "runs": n, "ranks": dict(ranks),
-         "lowest_in": len(first), "conditions": len(ranks)}, [src])
+         "families": list(r["families"]), "lowest_in": len(first), "conditions": len(ranks)},
+        [src])
 
 
 def robustness_findings(path: Path, summary: Mapping[str, Any]

@@ -27,7 +27,8 @@ def test_best_tuning_run_ranked_per_condition_with_ties_sharing_the_better_rank(
     study = _study(medians, {"r0": 10.0, "r1": 7.0, "r2": 8.0})
     out = best_run_ranks(study)
     assert out == {"arm": {"run": "r1", "tuning_fitness": 7.0, "runs": 3,
-                           "ranks": {"linear": 1, "nominal": 2, "current": 2}}}
+                           "ranks": {"linear": 1, "nominal": 2, "current": 2},
+                           "families": ["current"]}}
 
 
 def test_the_statement_counts_the_conditions_where_it_is_lowest() -> None:

@@ -16,7 +16,8 @@ ROOT = Path(__file__).resolve().parents[2]
 FINDINGS = ROOT / "docs" / "findings"
 #: The header's part names and the folder whose findings.json holds the part's provenance.
 PARTS = {"protocol": "protocol", "equal_evaluations": "equal_evaluations",
-         "robustness": "robustness", "tuners": "tuners/tests"}
+         "robustness": "robustness", "robustness_every_run": "robustness_every_run",
+         "tuners": "tuners/tests"}
 LINE = re.compile(r"^- (\w+): (.*)$")
 VERSION = re.compile(r"`([^`]+)` \((\d+) records\)")
 

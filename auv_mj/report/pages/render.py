@@ -33,6 +33,7 @@ from auv_mj.report.pages import (
     mission_cells,
     navigation_cells,
     phrases,
+    robustness_cells,
     tuner_cells,
 )
 from auv_mj.report.pages.snapshot import Snapshot, cell_number
@@ -141,6 +142,8 @@ GLOBALS: dict[str, Callable[..., Any]] = {
     "fair_degradation": controllers_fair_cells.degradation,
     "fair_same_seeds": controllers_fair_cells.same_seeds,
     "fair_alpha": controllers_fair_cells.ALPHA, "fair_level": controllers_fair_cells.LEVEL,
+    # the robustness page's winner's curse (auv_mj.report.pages.robustness_cells)
+    "best_run_cells": robustness_cells.best_run_cells,
 }
 
 
