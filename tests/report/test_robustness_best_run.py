@@ -48,3 +48,29 @@ def test_groups_without_tuning_fitness_or_of_one_run_are_left_out() -> None:
     assert best_run_ranks(study) == {}
     alone = _study({"r0": {"linear": 3.0}}, {"r0": 2.0})
     assert best_run_ranks(alone) == {}
+
+
+def test_page_cells_count_the_cells_and_ranks_of_the_statements(tmp_path: Path) -> None:
+    """best_run_cells over two groups' statements: counts and ranks recomputed by hand."""
+    import json
+
+    from auv_mj.report.pages.robustness_cells import best_run_cells
+    from auv_mj.report.pages.snapshot import Snapshot
+
+    def st(group: str, ranks: dict[str, int]) -> dict:
+        return {"id": f"robustness.rb/depth.{group}.best_run_rank",
+                "numbers": {"runs": 20, "ranks": ranks, "families": ["current", "fin_servo"]}}
+
+    part = tmp_path / "robustness_every_run"
+    part.mkdir()
+    statements = [st("linear_ibka", {"linear": 1, "nominal": 1, "current": 1, "fin_servo": 7}),
+                  st("linear_pso", {"linear": 2, "nominal": 3, "current": 4, "fin_servo": 20}),
+                  {"id": "robustness.rb/heading.linear_ibka.best_run_rank",
+                   "numbers": {"runs": 20, "ranks": {"current": 9}, "families": ["current"]}}]
+    (part / "findings.json").write_text(json.dumps({"statements": statements}))
+    cells = best_run_cells(Snapshot(tmp_path).robustness_every_run, "rb/depth")
+    assert cells["groups"] == ["linear_ibka", "linear_pso"]
+    assert cells["nominal_lowest"] == 1 and cells["linear_lowest"] == 1
+    assert cells["cells"] == 4 and cells["cells_lowest"] == 1
+    assert cells["median_rank"] == 5.5 and cells["worst_rank"] == 20  # ranks 1, 4, 7, 20
+    assert best_run_cells(Snapshot(tmp_path).robustness_every_run, "rb/other") == {}
