@@ -52,7 +52,7 @@ part robustness "robust_tuning robustness_robust_tuning robustness" \
 
 # tuners/: the tuners study's own report (`auv-mj report results/tuners` writes results/tuners/tuners/),
 # copied unedited beside its hand-written README.md header (what ran, when, where, the commands)
-if [ -f "$R/tuners/tuners/findings.md" ]; then
+if [ -f "$R/tuners/tuners/findings.md" ] && finished "$R/tuners"; then  # every variant reported
   mkdir -p "$OUT/tuners"
   cp "$R/tuners/tuners/findings.md" "$R"/tuners/tuners/tables/*.md "$R"/tuners/tuners/tables/*.csv "$OUT/tuners/"
   # the tuners' paired tests recomputed from their per-run data (runs/**/runs.csv beside them)
@@ -65,7 +65,7 @@ if [ -f "$R/tuners/tuners/findings.md" ]; then
     fi
   done
 else
-  echo "skipped: $R/tuners (no tuners report)" >&2
+  echo "skipped: $R/tuners (no tuners report, or a variant still running)" >&2
 fi
 
 # The header: what made the snapshot, where and when, the code versions that wrote each part's

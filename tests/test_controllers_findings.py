@@ -173,7 +173,9 @@ def test_current_compares_every_run_pair_with_runs_all() -> None:
     for (family, run), (nom, cur, fit) in values.items():
         name = f"{family}_cmaes_run00{run}"
         gains = {"steering": {}} if family == "mpc" else {"family": family}
-        controllers[name] = {"gains": gains, "source": {"algorithm": "cmaes", "run": run}}
+        of_runs = 4 if family == "mpc" else 3
+        controllers[name] = {"gains": gains,
+                             "source": {"algorithm": "cmaes", "run": run, "of_runs": of_runs}}
         stats[name] = {"nominal": entry(10.0, nom), "current": entry(fit, cur)}
     summary = {"conditions": ["nominal", "current"],
                "studies": {"heading": {"controllers": controllers, "stats": stats}}}
@@ -188,3 +190,26 @@ def test_current_compares_every_run_pair_with_runs_all() -> None:
     # differences -3, +1, -3: mid-ranks 2.5, 1, 2.5, T+ = 1; of the 8 sign patterns
     # T+ = 0, 1, 5, 6 are as far from 3 as 1 or farther: p = 4 / 8
     assert row["p_value_IAE"] == pytest.approx(0.5)
+
+
+def test_current_pairs_the_two_families_best_runs_whatever_their_run_indices() -> None:
+    """``runs: best`` (each family's best run, which may be a different run of each): the two
+    families' best runs are one pair, with no test (one pair)."""
+    from auv_mj.robustness.controllers import current_rows
+
+    def entry(fit: float, iae: float) -> dict:
+        return {"fitness": {"median": fit, "p95": fit}, "metrics": {"steering": {"IAE": {
+            "median": iae}}}, "diverged": 0.0}
+
+    controllers = {
+        "mpc_ibka": {"gains": {"steering": {}}, "source": {"algorithm": "ibka", "run": 2}},
+        "offset_free_mpc_ibka": {"gains": {"family": "offset_free_mpc"},
+                                 "source": {"algorithm": "ibka", "run": 0}}}
+    stats = {"mpc_ibka": {"nominal": entry(10.0, 2.0), "current": entry(300.0, 8.0)},
+             "offset_free_mpc_ibka": {"nominal": entry(10.0, 2.5), "current": entry(100.0, 3.0)}}
+    summary = {"conditions": ["nominal", "current"],
+               "studies": {"heading": {"controllers": controllers, "stats": stats}}}
+    (row,) = current_rows(summary)
+    assert row["pairs"] == 1 and row["p_value_IAE"] is None
+    assert row["mpc_current_IAE"] == 8.0 and row["offset_free_current_IAE"] == 3.0
+    assert row["offset_free_vs_mpc_IAE_pct"] == pytest.approx(-62.5)  # 3 / 8 - 1

@@ -208,13 +208,16 @@ def _median_of(values: Sequence[float]) -> float:
 
 
 def _controllers_by_run(study: Mapping[str, Any]) -> dict[tuple[str, str], dict[Any, str]]:
-    """(family, tuner) -> run index -> controller name; a controller without a ``source.run``
-    (one best run per family and tuner) is keyed by its position among its family's controllers."""
+    """(family, tuner) -> run index -> controller name. Only one of every run's controllers
+    (``runs: all``: its source has ``of_runs``) is keyed by its run index; a best run (one per
+    family and tuner, whose run index differs between families) is keyed by its position among
+    its family's controllers, so the best runs of two families pair."""
     by: dict[tuple[str, str], dict[Any, str]] = {}
     for name in study["controllers"]:
         key = _controller_info(study, name)
         runs = by.setdefault(key, {})
-        run = (study["controllers"][name].get("source") or {}).get("run")
+        source = study["controllers"][name].get("source") or {}
+        run = source.get("run") if "of_runs" in source else None
         runs[run if run is not None else len(runs)] = name
     return by
 

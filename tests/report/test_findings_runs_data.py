@@ -204,8 +204,9 @@ def test_tuners_tests_recomputed_from_their_runs_csv(tmp_path: Path) -> None:
 
 
 def test_the_snapshots_runs_csv_recompute_every_p_value() -> None:
-    outputs = sorted({p.parent for p in FINDINGS.rglob("findings.json")
-                      if {"paired_rows", "tuners_paired_rows"} & set(json.loads(p.read_text()))})
+    outputs = sorted({p.parent for p in FINDINGS.rglob("findings.json")  # with paired tests
+                      if any(json.loads(p.read_text()).get(k)
+                             for k in ("paired_rows", "tuners_paired_rows"))})
     if not outputs:
         pytest.skip("docs/findings has no paired tests with per-run data yet (the snapshot "
                     "predates runs.csv); the generated findings are checked above")

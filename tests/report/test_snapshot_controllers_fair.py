@@ -29,18 +29,24 @@ from tests.report.test_snapshot_stats import (
 
 # ---------------------------------------------------------------- controllers_fair
 
+def speed(value: Any) -> float:
+    """A cell's speed (m/s) as the rounded tables write it (4 significant digits: 1.8288 ->
+    1.829), so that the full-precision rows and the tables name the same cell."""
+    return float(f"{float(value):.4g}")
+
+
 def check_controllers_fair(folder: Path) -> int:
     runs = read_csv(folder / "runs.csv")
     data = json.loads((folder / "findings.json").read_text())
     by: dict[tuple, dict[str, dict[int, float]]] = defaultdict(lambda: defaultdict(dict))
     for r in runs:
-        cell = (r["scenario"], float(r["speed_m_s"]), r["plant"], r["tuner"])
+        cell = (r["scenario"], speed(r["speed_m_s"]), r["plant"], r["tuner"])
         by[cell][r["family"]][int(r["seed"])] = num(r["best_fitness"])
     checked = 0
     median = {(c, f): float(np.median(list(v.values()))) for c, fams in by.items()
               for f, v in fams.items()}
     for n in data["nominal"]:
-        cell = (n["scenario"], float(n["speed_m_s"]), n["plant"], n["tuner"])
+        cell = (n["scenario"], speed(n["speed_m_s"]), n["plant"], n["tuner"])
         fits = by[cell][n["family"]]
         what = f"controllers_fair nominal {cell} {n['family']}"
         assert n["runs"] == len(fits), what
@@ -53,7 +59,7 @@ def check_controllers_fair(folder: Path) -> int:
     csv_tests = read_csv(folder / "tables" / "controllers_family_tests.csv")
     for table, digits in ((data["family_tests"], None), (csv_tests, 4)):
         def key(t: Mapping) -> tuple:
-            return (t["scenario"], float(t["speed_m_s"]), t["plant"], t["tuner"], t["family"])
+            return (t["scenario"], speed(t["speed_m_s"]), t["plant"], t["tuner"], t["family"])
         expected = []
         for cell, fams in by.items():
             best = min(fams, key=lambda f: (median[(cell, f)], f))
@@ -130,9 +136,12 @@ def check_current(folder: Path, data: Mapping[str, Any]) -> int:
             assert int(c["pairs"]) == len(rows), what
             assert int(c["offset_free_lower_IAE_pairs"]) == int(np.sum(
                 col["offset_free_current_IAE"] < col["mpc_current_IAE"])), what
-            close(c["p_value_IAE"], p_signed_rank(col["mpc_current_IAE"],
-                                                  col["offset_free_current_IAE"]),
-                  f"{what} p", digits)
+            if len(rows) > 1:
+                close(c["p_value_IAE"], p_signed_rank(col["mpc_current_IAE"],
+                                                      col["offset_free_current_IAE"]),
+                      f"{what} p", digits)
+            else:  # one pair (each tuner's best run): no test
+                assert c["p_value_IAE"] in (None, "", "-"), what
             checked += len(med) + 4
     return checked
 
@@ -154,7 +163,8 @@ def check_degradation(folder: Path) -> int:
     groups: dict[tuple, list] = defaultdict(list)
     for r in rows:
         groups[(r["study"], re.sub(r"_run\d+$", "", r["controller"]))].append(r)
-    table = read_csv(folder / "robustness_groups.csv")
+    path = folder / "robustness_groups.csv"  # absent when every controller is a best run
+    table = read_csv(path) if path.exists() else []
     same_keys(table, lambda g: (g["study"], g["group"], g["condition"]),
               [(*k, c) for k, v in groups.items() if len(v) > 1 for c in conditions],
               "controllers_fair robustness groups")

@@ -19,6 +19,7 @@ PARTS: dict[str, Callable[[Path], int]] = {
     "missions_robustness": check_missions_robustness,
     "navigation": check_navigation,
     "controllers_fair": check_controllers_fair,
+    "controllers": check_controllers_fair,  # the tuned controllers study: the same outputs
 }
 
 #: (part, table, row index, column) of a committed p-value (or effect size) to perturb.
@@ -31,6 +32,8 @@ MUTATIONS = [
     ("navigation", "tables/navigation_pairs.csv", 0, "rank_biserial"),
     ("controllers_fair", "tables/controllers_family_tests.csv", 10, "p_value"),
     ("controllers_fair", "tables/controllers_current.csv", 0, "p_value_IAE"),
+    ("controllers", "tables/controllers_family_tests.csv", 3, "p_value"),
+    ("controllers", "tables/controllers_current.csv", 0, "mpc_current_IAE"),
 ]
 
 
