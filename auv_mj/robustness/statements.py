@@ -6,8 +6,10 @@ many perturbation families; the change of each controller's median fitness from 
 to the nominal vehicle (``robustness.csv``); and, for a *group* of controllers (every run of one
 tuning arm, ``runs: all`` in the config), the median over the group's controllers of their median
 fitness per condition with its spread (min and max over the runs), and in how many conditions one
-group's median is below another's (``robustness_groups.csv``). Every number is copied from or
-computed on the named file.
+group's median is below another's (``robustness_groups.csv``), and where the group's run with
+the best tuning fitness ranks among its runs under each condition (the winner's curse,
+``robustness.<study>.<group>.best_run_rank``). Every number is copied from or computed on the
+named file.
 """
 
 from __future__ import annotations

@@ -70,7 +70,7 @@ def test_page_cells_count_the_cells_and_ranks_of_the_statements(tmp_path: Path) 
     (part / "findings.json").write_text(json.dumps({"statements": statements}))
     cells = best_run_cells(Snapshot(tmp_path).robustness_every_run, "rb/depth")
     assert cells["groups"] == ["linear_ibka", "linear_pso"]
-    assert cells["nominal_lowest"] == 1 and cells["linear_lowest"] == 1
+    assert cells["nominal_lowest"] == 1
     assert cells["cells"] == 4 and cells["cells_lowest"] == 1
     assert cells["median_rank"] == 5.5 and cells["worst_rank"] == 20  # ranks 1, 4, 7, 20
     assert best_run_cells(Snapshot(tmp_path).robustness_every_run, "rb/other") == {}

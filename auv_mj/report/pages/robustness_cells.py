@@ -38,7 +38,6 @@ def best_run_cells(part: Part, study: str) -> dict[str, Any]:
     ranks = np.array([[n["ranks"][f] for f in families] for _, n in found], dtype=float)
     return {"groups": [g for g, _ in found], "runs": (min(runs), max(runs)),
             "nominal_lowest": sum(1 for _, n in found if n["ranks"].get("nominal") == 1),
-            "linear_lowest": sum(1 for _, n in found if n["ranks"].get("linear") == 1),
             "families": families, "cells": int(ranks.size),
             "cells_lowest": int((ranks == 1).sum()),
             "median_rank": float(np.median(ranks)) if ranks.size else float("nan"),
