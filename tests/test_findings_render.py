@@ -271,6 +271,27 @@ def test_fastest_agrees_with_the_tuners_report() -> None:
     assert checked == 36
 
 
+def test_leader_blocks_agree_with_the_recomputed_tests() -> None:
+    """The page's tests among the leading tuners (tuner_cells.leader_blocks on the report's
+    paired_vs_best.csv) name, block by block, the leader and the tuners it beats that
+    ``auv-mj findings`` states from the per-run data (``tuners/tests/findings.json``,
+    ``tuners.<study>.<budget>``): two code paths from two files."""
+    from auv_mj.report.pages.tuner_cells import leader_blocks
+
+    snap = Snapshot(SNAPSHOT)
+    blocks = leader_blocks(snap.tuners.csv("paired_vs_best.csv"))
+    tests = snap.part("tuners/tests")
+    for b in blocks:
+        st = tests.statement(f"tuners.{b['study']}.{b['budget']:g}")
+        assert st is not None, b
+        assert st["lowest_median"] == b["leader"]
+        assert sorted(st["lowest_median_better_than"]) == b["better_than"]
+        assert sorted(st["lowest_median_indistinguishable_from"]) == b["indistinguishable"]
+    multiplicity = tests.statement("tuners.multiplicity")
+    assert multiplicity["blocks"] == len(blocks) == 18
+    assert multiplicity["tests_vs_lowest_median"] == sum(b["tests"] for b in blocks)
+
+
 def test_missing_study_parts_are_said_or_refused(snapshot_copy: Path) -> None:
     shutil.rmtree(snapshot_copy / "tuners")
     shutil.rmtree(snapshot_copy / "controllers")

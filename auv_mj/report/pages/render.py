@@ -114,6 +114,7 @@ GLOBALS: dict[str, Callable[..., Any]] = {
     "absent_at": tuner_cells.absent_at, "paper_rows": paper.rows, "paper_claims": paper.CLAIMS,
     "rows_where": tuner_cells.share_of, "significant_pairs": tuner_cells.significant_pairs,
     "targets": tuner_cells.targets, "fastest_groups": tuner_cells.groups_phrase,
+    "leader_blocks": tuner_cells.leader_blocks,
     "most_common": tuner_cells.most_common, "a12_magnitude": phrases.a12_magnitude, "split_cells": controller_cells.split_cells,
     # the missions page (auv_mj.report.pages.mission_cells)
     "labels_of": mission_cells.labels, "mission_cell": mission_cells.cell,

@@ -15,8 +15,8 @@ import re
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-__all__ = ["absent_at", "evals_iqr", "evals_median", "fastest", "groups_phrase", "most_common", "reached", "share_of",
-           "significant_pairs", "targets"]
+__all__ = ["absent_at", "evals_iqr", "evals_median", "fastest", "groups_phrase", "leader_blocks", "most_common",
+           "reached", "share_of", "significant_pairs", "targets"]
 
 ALPHA = 0.05
 
@@ -67,6 +67,27 @@ def significant_pairs(rows: Sequence[Mapping[str, Any]], better: str | None = No
     0.05, and whose "better" is ``better`` if given."""
     return [r for r in share_of(rows, **where)
             if float(r["p (Holm)"]) < ALPHA and (better is None or r["better"] == better)]
+
+
+def leader_blocks(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The (study, budget) blocks of ``paired_vs_best.csv`` (the tuner of the lowest median best
+    fitness, the block's ``reference``, paired with every other tuner, Holm over the block), in
+    the file's order: per block ``study``, ``budget``, ``leader``, ``tests`` (the block's number
+    of tests), ``better_than`` (the tuners it is significantly better than, p_Holm < 0.05) and
+    ``indistinguishable`` (the others), each sorted."""
+    blocks: dict[tuple[str, str], dict[str, Any]] = {}
+    for r in rows:
+        key = (str(r["study"]), _int_text(r["budget"]))
+        b = blocks.setdefault(key, {"study": key[0], "budget": float(r["budget"]),
+                                    "leader": r["reference"], "tests": 0, "better_than": [],
+                                    "indistinguishable": []})
+        b["tests"] += 1
+        won = float(r["p (Holm)"]) < ALPHA and r["better"] == r["reference"]
+        b["better_than" if won else "indistinguishable"].append(r["tuner"])
+    for b in blocks.values():
+        b["better_than"].sort()
+        b["indistinguishable"].sort()
+    return list(blocks.values())
 
 
 def _int_text(v: Any) -> str:
