@@ -90,6 +90,8 @@ nav:
           - Tuners findings: findings/tuners/findings.md
           - Evaluations to target: findings/tuners/evaluations_to_target.md
           - Paired against IBKA: findings/tuners/paired_vs_ibka.md
+          - Paired against the lowest median: findings/tuners/paired_vs_best.md
+          - Tuners tests from the per-run data: findings/tuners/tests/findings.md
           - Controllers: findings/controllers/README.md
           - Controllers findings: findings/controllers/controllers_findings.md
           - Controllers cross-study findings: findings/controllers/findings.md
