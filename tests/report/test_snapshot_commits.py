@@ -18,11 +18,12 @@ at the other:
 from __future__ import annotations
 
 import csv
-import json
 import re
 from pathlib import Path
 
 import pytest
+
+from tests.report.test_snapshot_header import provenance_counts
 
 FINDINGS = Path(__file__).resolve().parents[2] / "docs" / "findings"
 EVERY = FINDINGS / "robustness_every_run"
@@ -48,8 +49,7 @@ def _by_controller(path: Path, study: str) -> dict[str, dict[str, str]]:
 
 
 def _versions(part: Path) -> set[str]:
-    data = json.loads((part / "findings.json").read_text())
-    return {v for row in data.get("provenance") or [] for v in row.get("code_versions") or {}}
+    return set(provenance_counts(part / "findings.json"))
 
 
 def _close(a: float, b: float) -> bool:

@@ -22,7 +22,7 @@ LINE = re.compile(r"^- (\w+): (.*)$")
 VERSION = re.compile(r"`([^`]+)` \((\d+) records\)")
 
 
-def _provenance_counts(findings_json: Path) -> dict[str, int]:
+def provenance_counts(findings_json: Path) -> dict[str, int]:
     """The records per code version over the folders of a findings.json's provenance."""
     if not findings_json.exists():
         return {}
@@ -53,7 +53,7 @@ def test_the_header_names_every_parts_code_versions_and_counts() -> None:
     for name, folder in PARTS.items():
         if name not in lines:
             continue
-        expected = _provenance_counts(FINDINGS / folder / "findings.json")
+        expected = provenance_counts(FINDINGS / folder / "findings.json")
         stated = {v: int(n) for v, n in VERSION.findall(lines[name])}
         if expected:
             assert stated == expected, name
@@ -84,5 +84,5 @@ def test_a_wrong_header_fails(tmp_path: Path, mutation: str) -> None:
     old = f"`{v}` ({n} records)"
     new = f"`{v}` ({int(n) + 1} records)" if mutation == "count" else f"`{v}x` ({n} records)"
     mutated = _header_lines(text.replace(old, new, 1))[name]
-    expected = _provenance_counts(FINDINGS / PARTS[name] / "findings.json")
+    expected = provenance_counts(FINDINGS / PARTS[name] / "findings.json")
     assert {a: int(b) for a, b in VERSION.findall(mutated)} != expected

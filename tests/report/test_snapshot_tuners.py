@@ -7,10 +7,11 @@ commit or time in the header, or new data under an old header, fails here."""
 from __future__ import annotations
 
 import csv
-import json
 import re
 from collections import defaultdict
 from pathlib import Path
+
+from tests.report.test_snapshot_header import provenance_counts
 
 PART = Path(__file__).resolve().parents[2] / "docs" / "findings" / "tuners"
 TESTS = PART / "tests"
@@ -27,10 +28,7 @@ def _header() -> str:
 
 def test_every_run_record_is_of_the_commit_the_header_names() -> None:
     commit = re.search(r"Code: commit ([0-9a-f]{7}) ran every tuning run", _header()).group(1)
-    versions: dict[str, int] = defaultdict(int)
-    for row in json.loads((TESTS / "findings.json").read_text())["provenance"]:
-        for version, n in row["code_versions"].items():
-            versions[version] += n
+    versions = provenance_counts(TESTS / "findings.json")
     assert len(versions) == 1 and next(iter(versions)).split("+g")[1].startswith(commit), versions
     assert sum(versions.values()) > 0
 
